@@ -1,0 +1,32 @@
+// The `lbmix` command: one subcommand per file (design.md), exit codes 0 / 2 (bad input) / 3
+// (numerical failure).
+#include "subcommands.hpp"
+
+#include <fmt/format.h>
+#include <iostream>
+#include <stdexcept>
+
+int main(int argc, char** argv) {
+  CLI::App app{"lbmix: particle-resolved simulation of dense solid-liquid suspensions\n"
+               "(lattice Boltzmann + immersed boundaries + hard-sphere collisions and lubrication)"};
+  app.require_subcommand(1);
+  lbmix::apps::Action action;
+  lbmix::apps::register_bench(app, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  if (!action)
+    return 2;
+  try {
+    return action();
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "lbmix: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "lbmix: error: " << e.what() << "\n";
+    return 1;
+  }
+}

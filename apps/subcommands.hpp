@@ -1,0 +1,24 @@
+#pragma once
+// Each subcommand lives in its own file and registers itself on the command line here. The
+// registered callback runs after parsing and returns the process exit code (design.md: 0 success,
+// 2 bad input, 3 numerical failure).
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace lbmix::apps {
+
+using Action = std::function<int()>;
+
+void register_bench(CLI::App& app, Action& action);
+
+// Prints figures as an aligned two-column table and, if json_path is not empty, writes them as a
+// flat JSON object (keys as given) together with `extra` string entries.
+void report_figures(const std::string& title, const std::vector<std::pair<std::string, double>>& figures,
+                    const std::string& json_path,
+                    const std::vector<std::pair<std::string, std::string>>& extra = {});
+
+} // namespace lbmix::apps

@@ -1,0 +1,76 @@
+#pragma once
+// Method configuration of the fluid solver as value types with enumerated choices (style.md #6).
+#include <array>
+#include <string>
+#include <string_view>
+
+namespace lbmix::lbm {
+
+// Collision operators. BGK: single relaxation time. TRT: two relaxation times (Ginzburg 2008), the
+// odd rate set by the "magic" parameter Lambda = (1/w+ - 1/2)(1/w- - 1/2). MRT: the D3Q19 multiple
+// relaxation time operator of d'Humieres et al. (2002) in the orthogonal moment basis.
+enum class CollisionKind { BGK, TRT, MRT };
+
+std::string_view to_string(CollisionKind k);
+// Parses "bgk", "trt", "mrt"; throws std::invalid_argument listing the accepted names.
+CollisionKind collision_from_string(std::string_view name);
+
+// Relaxation rates of the non-hydrodynamic MRT moments (d'Humieres et al. 2002, Eq. 3.x; the
+// shear rate always follows from tau). Defaults are those of the paper's stability analysis;
+// s_e sets the bulk viscosity nu_b = (2/9)(1/s_e - 1/2).
+struct MrtRates {
+  double s_e = 1.19;       // energy (bulk viscosity)
+  double s_eps = 1.4;      // energy square
+  double s_q = 1.2;        // energy flux
+  double s_pi = 1.4;       // fourth-order "pi" moments
+  double s_m = 1.98;       // third-order "m" moments
+};
+
+struct CollisionConfig {
+  CollisionKind kind = CollisionKind::TRT;
+  double tau = 0.6;            // shear relaxation time; nu = (tau - 1/2)/3. Must exceed 0.5.
+  double magic = 3.0 / 16.0;   // TRT Lambda; 3/16 puts a bounce-back wall exactly half-way.
+  MrtRates mrt{};
+};
+
+enum class FaceType { Periodic, Wall };
+
+// One face of the box. A wall is half-way bounce-back (Ladd 1994) with the wall-velocity term
+// -6 w_i rho_0 (c_i . u_w) for a moving wall; a periodic face wraps to the opposite face.
+struct Face {
+  FaceType type = FaceType::Periodic;
+  std::array<double, 3> velocity{0.0, 0.0, 0.0};
+};
+
+// Faces in the order x-, x+, y-, y+, z-, z+.
+enum FaceId { XMinus = 0, XPlus = 1, YMinus = 2, YPlus = 3, ZMinus = 4, ZPlus = 5 };
+
+struct Boundaries {
+  std::array<Face, 6> faces{};
+  static Boundaries all_periodic() { return Boundaries{}; }
+  static Boundaries all_walls() {
+    Boundaries b;
+    for (auto& f : b.faces)
+      f.type = FaceType::Wall;
+    return b;
+  }
+  bool periodic(int axis) const { return faces[2 * axis].type == FaceType::Periodic; }
+};
+
+struct LatticeConfig {
+  std::array<int, 3> size{32, 32, 32};
+  Boundaries boundaries{};
+  CollisionConfig collision{};
+  bool with_force = true;      // allocate a force-density field and apply it with Guo's scheme
+  bool store_velocity = true;  // each step writes the velocity of its collision to a field
+};
+
+// Throws std::invalid_argument with a message that names the offending setting and the
+// accepted range (tau <= 0.5, sizes < 1, a periodic face paired with a wall, rates outside (0,2)).
+void validate(const LatticeConfig& cfg);
+
+// Kinematic viscosity of a relaxation time and back (lattice units).
+constexpr double viscosity_from_tau(double tau) { return (tau - 0.5) / 3.0; }
+constexpr double tau_from_viscosity(double nu) { return 3.0 * nu + 0.5; }
+
+} // namespace lbmix::lbm

@@ -1,0 +1,126 @@
+#pragma once
+// A D3Q19 lattice-Boltzmann fluid on a box of nx*ny*nz nodes.
+//
+// Storage: populations as one array per direction (structure of arrays), updated in place with
+// the AA pattern (Bailey et al. 2009): even steps read and write one cell's own slots (the
+// post-collision value of direction i goes to slot opposite(i)); odd steps read from and write to
+// the neighbours. A step is one fused collide-and-stream over the whole box, so the populations
+// cost 19*sizeof(Real) bytes per cell, half of the two-array scheme, and each step moves the
+// minimal 2*19*sizeof(Real) bytes per cell.
+//
+// Geometry: node (x,y,z) sits at position (x,y,z); idx = x + nx*(y + ny*z). A wall face is a
+// half-way bounce-back plane at -1/2 or n-1/2.
+//
+// Force: a force density per cell (three arrays), applied with Guo et al. (2002) forcing, so the
+// velocity is u = (sum_i c_i f_i + F/2)/rho. Units are lattice units: dx = dt = 1, rho_0 = 1.
+#include "lbm/aligned_buffer.hpp"
+#include "lbm/config.hpp"
+#include "lbm/d3q19.hpp"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+namespace lbmix::lbm {
+
+template <class Real>
+struct Macroscopic {
+  Real rho;
+  std::array<Real, 3> u;
+};
+
+template <class Real>
+class Lattice {
+public:
+  explicit Lattice(const LatticeConfig& cfg); // validates cfg; throws std::invalid_argument
+
+  const LatticeConfig& config() const { return cfg_; }
+  std::array<int, 3> size() const { return cfg_.size; }
+  std::size_t cells() const { return n_; }
+  std::size_t index(int x, int y, int z) const {
+    return static_cast<std::size_t>(x) + nx_ * (static_cast<std::size_t>(y) + ny_ * static_cast<std::size_t>(z));
+  }
+  // Steps done so far. Parity decides where the populations are stored (AA pattern).
+  long long time() const { return time_; }
+
+  // Sets every cell to the equilibrium of the given density and velocity (the velocity is the
+  // physical one, so with a force field present the populations carry u - F/(2 rho)).
+  // Only allowed at even time (before the first step, or after an even number of steps).
+  template <class Fn> // Fn(x, y, z) -> Macroscopic<Real>
+  void initialise(Fn&& fn);
+
+  // One fused collide-and-stream step, using the current force field.
+  void step();
+
+  // Current populations of one cell (after streaming, as a step would read them), and their
+  // density and velocity including the half-force term.
+  void populations(std::size_t idx, Real (&f)[d3q19::Q]) const;
+  void set_populations(std::size_t idx, const Real (&f)[d3q19::Q]); // even time only
+  Macroscopic<Real> macroscopic(std::size_t idx) const;
+  // Writes the current density (may be null) and velocity of every cell of the box
+  // [lo, hi) into rho/ux/uy/uz (full-size arrays).
+  void compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, std::array<int, 3> lo,
+                           std::array<int, 3> hi) const;
+  void compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz) const {
+    compute_macroscopic(rho, ux, uy, uz, {0, 0, 0}, cfg_.size);
+  }
+
+  // Fields. velocity(a): the velocity at the last collision (if store_velocity). force(a): the
+  // force density used by the next step (if with_force); it is kept, not cleared, by step().
+  Real* velocity(int axis) { return velocity_[axis].data(); }
+  const Real* velocity(int axis) const { return velocity_[axis].data(); }
+  Real* force(int axis) { return force_[axis].data(); }
+  const Real* force(int axis) const { return force_[axis].data(); }
+  void fill_force(std::array<double, 3> value);
+
+  // Sum of all populations (total mass), summed in a thread-count independent order.
+  double total_mass() const;
+  // Sum over cells of rho u^2 / 2, from the current populations.
+  double kinetic_energy() const;
+
+  // Bytes this lattice allocated, and the bytes per cell a configuration needs.
+  std::size_t memory_bytes() const;
+  static double bytes_per_cell(const LatticeConfig& cfg);
+
+private:
+  void first_touch();
+  template <class Op, bool Force, bool StoreU>
+  void run_step();
+
+  LatticeConfig cfg_;
+  std::size_t nx_, ny_, nz_, n_;
+  std::size_t stride_; // distance between two direction arrays (padded)
+  AlignedBuffer<Real> f_;
+  std::array<AlignedBuffer<Real>, 3> velocity_;
+  std::array<AlignedBuffer<Real>, 3> force_;
+  long long time_ = 0;
+};
+
+template <class Real>
+template <class Fn>
+void Lattice<Real>::initialise(Fn&& fn) {
+  const auto [nx, ny, nz] = cfg_.size;
+#pragma omp parallel for collapse(2) schedule(static)
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        const std::size_t idx = index(x, y, z);
+        Macroscopic<Real> m = fn(x, y, z);
+        std::array<double, 3> u{double(m.u[0]), double(m.u[1]), double(m.u[2])};
+        if (cfg_.with_force)
+          for (int a = 0; a < 3; ++a)
+            u[a] -= 0.5 * double(force_[a][idx]) / double(m.rho);
+        const double usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        Real f[d3q19::Q];
+        for (int i = 0; i < d3q19::Q; ++i) {
+          const double cu = d3q19::c[i][0] * u[0] + d3q19::c[i][1] * u[1] + d3q19::c[i][2] * u[2];
+          f[i] = Real(d3q19::w[i] * double(m.rho) * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * usq));
+        }
+        set_populations(idx, f);
+      }
+}
+
+extern template class Lattice<float>;
+extern template class Lattice<double>;
+
+} // namespace lbmix::lbm

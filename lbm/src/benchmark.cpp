@@ -1,0 +1,181 @@
+#include "lbm/benchmark.hpp"
+
+#include "lbm/lattice.hpp"
+#include "lbm/memory_bandwidth.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <omp.h>
+#include <ostream>
+#include <stdexcept>
+
+namespace lbmix::lbm {
+
+namespace {
+
+struct Measured {
+  double mlups;
+  double seconds;
+  double bytes_per_cell_storage;
+};
+
+template <class Real>
+Measured time_lattice(const BenchmarkConfig& cfg) {
+  LatticeConfig lc;
+  lc.size = {cfg.size, cfg.size, cfg.size};
+  lc.boundaries = Boundaries::all_periodic();
+  lc.collision.kind = cfg.collision;
+  lc.collision.tau = cfg.tau;
+  lc.with_force = cfg.with_force;
+  lc.store_velocity = false;
+  Lattice<Real> lat(lc);
+  const double k = 2.0 * M_PI / cfg.size;
+  // A smooth, non-trivial flow (Taylor-Green cells) so the arithmetic is representative.
+  lat.initialise([&](int x, int y, int z) {
+    Macroscopic<Real> m{};
+    m.rho = Real(1);
+    m.u = {Real(0.01 * std::sin(k * x) * std::cos(k * y) * std::cos(k * z)),
+           Real(-0.01 * std::cos(k * x) * std::sin(k * y) * std::cos(k * z)), Real(0)};
+    return m;
+  });
+  if (cfg.with_force)
+    lat.fill_force({1e-6, 0.0, 0.0});
+  for (int s = 0; s < 2; ++s) // warm-up: one A/B pair
+    lat.step();
+  const int steps = cfg.steps + (cfg.steps % 2);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int s = 0; s < steps; ++s)
+    lat.step();
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cells = double(lat.cells());
+  return {cells * steps / sec * 1e-6, sec, Lattice<Real>::bytes_per_cell(lc)};
+}
+
+Measured time_precision(const BenchmarkConfig& cfg, bool use_float) {
+  return use_float ? time_lattice<float>(cfg) : time_lattice<double>(cfg);
+}
+
+} // namespace
+
+std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg) {
+  if (cfg.size < 4 || cfg.size > 1024)
+    throw std::invalid_argument(fmt::format("--size = {}; accepted: 4 to 1024 cells", cfg.size));
+  if (cfg.steps < 1 || cfg.steps > 1000000)
+    throw std::invalid_argument(fmt::format("--steps = {}; accepted: 1 to 1000000", cfg.steps));
+  if (cfg.threads < 0 || cfg.threads > 4096)
+    throw std::invalid_argument(fmt::format("--threads = {}; accepted: 0 (default) to 4096", cfg.threads));
+  {
+    LatticeConfig probe;
+    probe.collision.kind = cfg.collision;
+    probe.collision.tau = cfg.tau;
+    validate(probe);
+  }
+  const int threads = cfg.threads > 0 ? cfg.threads : omp_get_max_threads();
+  std::vector<std::pair<std::string, double>> out;
+  auto log = [&](const std::string& s) {
+    if (cfg.log)
+      *cfg.log << s << std::endl;
+  };
+
+  std::vector<int> thread_counts;
+  if (cfg.thread_scan)
+    for (int t = 1; t < threads; ++t)
+      thread_counts.push_back(t);
+  thread_counts.push_back(threads);
+
+  const bool do_double = cfg.precision != BenchPrecision::Float;
+  const bool do_float = cfg.precision != BenchPrecision::Double;
+  const double cells = double(cfg.size) * cfg.size * cfg.size;
+
+  out.emplace_back("size", cfg.size);
+  out.emplace_back("cells", cells);
+  out.emplace_back("threads", threads);
+  out.emplace_back("tau", cfg.tau);
+  out.emplace_back("with_force", cfg.with_force ? 1.0 : 0.0);
+
+  double mlups_d_full = 0.0, mlups_f_full = 0.0, bw_full = 0.0;
+  std::vector<std::pair<int, std::array<double, 2>>> scan; // threads -> (mlups of the first precision, bw)
+  for (int t : thread_counts) {
+    omp_set_num_threads(t);
+    log(fmt::format("threads {}: measuring memory bandwidth over {:.2f} GB ...", t, cfg.stream_bytes * 1e-9));
+    const BandwidthResult bw = measure_bandwidth(cfg.stream_bytes);
+    log(fmt::format("  copy {:.1f} GB/s, triad {:.1f} GB/s, non-temporal copy {:.1f} GB/s", bw.copy_gb_s,
+                    bw.triad_gb_s, bw.copy_nt_gb_s));
+    const std::string suffix = (t == threads) ? "" : fmt::format("_t{}", t);
+    double first = 0.0;
+    if (do_double) {
+      log(fmt::format("  lattice {}^3 double {} ...", cfg.size, to_string(cfg.collision)));
+      const Measured m = time_precision(cfg, false);
+      log(fmt::format("  {:.1f} MLUPS ({:.2f} s)", m.mlups, m.seconds));
+      first = m.mlups;
+      if (t == threads) {
+        mlups_d_full = m.mlups;
+        out.emplace_back("bytes_per_cell_double", m.bytes_per_cell_storage);
+      } else {
+        out.emplace_back("mlups_double" + suffix, m.mlups);
+      }
+    }
+    if (do_float && (t == threads || !do_double)) {
+      log(fmt::format("  lattice {}^3 float {} ...", cfg.size, to_string(cfg.collision)));
+      const Measured m = time_precision(cfg, true);
+      log(fmt::format("  {:.1f} MLUPS ({:.2f} s)", m.mlups, m.seconds));
+      if (!do_double)
+        first = m.mlups;
+      if (t == threads) {
+        mlups_f_full = m.mlups;
+        out.emplace_back("bytes_per_cell_float", m.bytes_per_cell_storage);
+      } else {
+        out.emplace_back("mlups_float" + suffix, m.mlups);
+      }
+    }
+    if (t != threads)
+      out.emplace_back("stream_gb_s" + suffix, bw.best_gb_s);
+    else {
+      bw_full = bw.best_gb_s;
+      out.emplace_back("stream_copy_gb_s", bw.copy_gb_s);
+      out.emplace_back("stream_triad_gb_s", bw.triad_gb_s);
+      out.emplace_back("stream_copy_nt_gb_s", bw.copy_nt_gb_s);
+    }
+    scan.push_back({t, {first, bw.best_gb_s}});
+  }
+
+  // Minimal traffic of one D3Q19 update: read and write 19 populations (+ the force if used).
+  const double force_bytes_d = cfg.with_force ? 3 * 8.0 : 0.0;
+  const double force_bytes_f = cfg.with_force ? 3 * 4.0 : 0.0;
+  const double bpl_d = 2.0 * 19 * 8 + force_bytes_d, bpl_f = 2.0 * 19 * 4 + force_bytes_f;
+  out.emplace_back("stream_gb_s", bw_full);
+  if (do_double && do_float) {
+    out.emplace_back("mlups_double", mlups_d_full);
+    out.emplace_back("mlups_float", mlups_f_full);
+    out.emplace_back("float_over_double", mlups_f_full / mlups_d_full);
+    out.emplace_back("roofline_fraction_double", mlups_d_full * 1e6 * bpl_d / (bw_full * 1e9));
+    out.emplace_back("roofline_fraction_float", mlups_f_full * 1e6 * bpl_f / (bw_full * 1e9));
+  }
+  const double mlups = do_double ? mlups_d_full : mlups_f_full;
+  const double bpl = do_double ? bpl_d : bpl_f;
+  out.emplace_back("mlups", mlups);
+  out.emplace_back("bytes_per_lup", bpl);
+  out.emplace_back("roofline_fraction", mlups * 1e6 * bpl / (bw_full * 1e9));
+  if (cfg.thread_scan && scan.size() > 1) {
+    const auto& one = scan.front().second;
+    const auto& all = scan.back().second;
+    out.emplace_back("speedup_mlups", all[0] / one[0]);
+    out.emplace_back("speedup_bandwidth", all[1] / one[1]);
+  }
+  // Memory of the solver's storage (populations + force + velocity) per cell and for the paper's
+  // base case of 360 x 360 x 300 cells.
+  LatticeConfig full;
+  full.with_force = true;
+  full.store_velocity = true;
+  const double per_cell_d = Lattice<double>::bytes_per_cell(full);
+  const double per_cell_f = Lattice<float>::bytes_per_cell(full);
+  out.emplace_back("memory_bytes_per_cell_double", per_cell_d);
+  out.emplace_back("memory_bytes_per_cell_float", per_cell_f);
+  out.emplace_back("memory_base_case_gb_double", per_cell_d * 360.0 * 360.0 * 300.0 * 1e-9);
+  out.emplace_back("memory_base_case_gb_float", per_cell_f * 360.0 * 360.0 * 300.0 * 1e-9);
+  omp_set_num_threads(threads);
+  return out;
+}
+
+} // namespace lbmix::lbm

@@ -1,0 +1,168 @@
+#pragma once
+// Collision operators as small inline kernels on one cell's 19 populations. Each kernel
+//   reads  f[19] (post-streaming populations) and the cell's force density F,
+//   writes f[19] (post-collision populations) and the cell's density and velocity,
+// with the velocity u = (sum c f + F/2)/rho of Guo, Zheng & Shi (2002). The kernels are written
+// branch-free so that the per-row loop in lattice.cpp vectorises across cells.
+#include "lbm/config.hpp"
+#include "lbm/d3q19.hpp"
+
+#include <array>
+
+namespace lbmix::lbm::detail {
+
+using d3q19::Q;
+
+template <class Real>
+struct CollisionParams {
+  Real omega_plus;     // 1/tau: shear (even) rate
+  Real omega_minus;    // odd rate (TRT); equal to omega_plus for BGK
+  std::array<Real, Q> s; // MRT rates per moment
+};
+
+template <class Real>
+CollisionParams<Real> make_params(const CollisionConfig& c);
+
+// Zeroth and first moments with the half-force shift.
+template <class Real>
+inline void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Real& ux, Real& uy, Real& uz) {
+  rho = 0;
+  Real jx = 0, jy = 0, jz = 0;
+#pragma GCC unroll 19
+  for (int i = 0; i < Q; ++i) {
+    rho += f[i];
+    jx += Real(d3q19::c[i][0]) * f[i];
+    jy += Real(d3q19::c[i][1]) * f[i];
+    jz += Real(d3q19::c[i][2]) * f[i];
+  }
+  const Real inv = Real(1) / rho;
+  ux = (jx + Real(0.5) * Fx) * inv;
+  uy = (jy + Real(0.5) * Fy) * inv;
+  uz = (jz + Real(0.5) * Fz) * inv;
+}
+
+// TRT (Ginzburg 2008) with Guo forcing split into its even and odd parts; BGK is the special case
+// omega_minus == omega_plus (identical arithmetic to the single-rate form).
+struct Trt {
+  template <class Real, bool Force>
+  static inline void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p, Real& rho,
+                             Real& ux, Real& uy, Real& uz) {
+    moments(f, Fx, Fy, Fz, rho, ux, uy, uz);
+    const Real wp = p.omega_plus, wm = p.omega_minus;
+    const Real usq15 = Real(1.5) * (ux * ux + uy * uy + uz * uz);
+    const Real uF = Force ? ux * Fx + uy * Fy + uz * Fz : Real(0);
+    const Real fp = Real(1) - Real(0.5) * wp, fm = Real(1) - Real(0.5) * wm;
+    {
+      const Real feq = Real(d3q19::w[0]) * rho * (Real(1) - usq15);
+      f[0] += -wp * (f[0] - feq) + (Force ? fp * Real(d3q19::w[0]) * Real(-3) * uF : Real(0));
+    }
+#pragma GCC unroll 9
+    for (int k = 1; k < Q; k += 2) {
+      const int i = k, j = k + 1; // c_j = -c_i
+      const Real cx = Real(d3q19::c[i][0]), cy = Real(d3q19::c[i][1]), cz = Real(d3q19::c[i][2]);
+      const Real w = Real(d3q19::w[i]);
+      const Real cu = cx * ux + cy * uy + cz * uz;
+      const Real eqp = w * rho * (Real(1) + Real(4.5) * cu * cu - usq15);
+      const Real eqm = w * rho * Real(3) * cu;
+      const Real fpl = Real(0.5) * (f[i] + f[j]);
+      const Real fmi = Real(0.5) * (f[i] - f[j]);
+      Real even = -wp * (fpl - eqp);
+      Real odd = -wm * (fmi - eqm);
+      if constexpr (Force) {
+        const Real cF = cx * Fx + cy * Fy + cz * Fz;
+        even += fp * w * (Real(9) * cu * cF - Real(3) * uF);
+        odd += fm * w * Real(3) * cF;
+      }
+      f[i] += even + odd;
+      f[j] += even - odd;
+    }
+  }
+};
+
+// The orthogonal moment basis of d'Humieres et al. (2002, Phil. Trans. R. Soc. A 360:437), rows in
+// their order: rho, e, eps, jx, qx, jy, qy, jz, qz, 3pxx, 3pixx, pww, piww, pxy, pyz, pxz, mx, my, mz.
+struct MrtBasis {
+  std::array<std::array<double, Q>, Q> m{};
+  std::array<double, Q> norm2{}; // sum_i M_ki^2, so that M^-1 = M^T diag(1/norm2)
+};
+
+constexpr MrtBasis make_mrt_basis() {
+  MrtBasis b{};
+  for (int i = 0; i < Q; ++i) {
+    const double x = d3q19::c[i][0], y = d3q19::c[i][1], z = d3q19::c[i][2];
+    const double c2 = x * x + y * y + z * z;
+    const double row[Q] = {1.0,
+                           19.0 * c2 - 30.0,
+                           (21.0 * c2 * c2 - 53.0 * c2 + 24.0) / 2.0,
+                           x,
+                           (5.0 * c2 - 9.0) * x,
+                           y,
+                           (5.0 * c2 - 9.0) * y,
+                           z,
+                           (5.0 * c2 - 9.0) * z,
+                           3.0 * x * x - c2,
+                           (3.0 * c2 - 5.0) * (3.0 * x * x - c2),
+                           y * y - z * z,
+                           (3.0 * c2 - 5.0) * (y * y - z * z),
+                           x * y,
+                           y * z,
+                           x * z,
+                           (y * y - z * z) * x,
+                           (z * z - x * x) * y,
+                           (x * x - y * y) * z};
+    for (int k = 0; k < Q; ++k)
+      b.m[k][i] = row[k];
+  }
+  for (int k = 0; k < Q; ++k)
+    for (int i = 0; i < Q; ++i)
+      b.norm2[k] += b.m[k][i] * b.m[k][i];
+  return b;
+}
+
+inline constexpr MrtBasis mrt_basis = make_mrt_basis();
+
+// MRT with Guo forcing in moment space: m* = m - S(m - m_eq) + (I - S/2) M F_guo, evaluated as
+// f* = f - M^-1 [S M (f - f_eq) - (I - S/2) M F_guo]. Conserved moments drop out exactly.
+struct Mrt {
+  template <class Real, bool Force>
+  static inline void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p, Real& rho,
+                             Real& ux, Real& uy, Real& uz) {
+    moments(f, Fx, Fy, Fz, rho, ux, uy, uz);
+    const Real usq15 = Real(1.5) * (ux * ux + uy * uy + uz * uz);
+    const Real uF = Force ? ux * Fx + uy * Fy + uz * Fz : Real(0);
+    Real d[Q], src[Q];
+#pragma GCC unroll 19
+    for (int i = 0; i < Q; ++i) {
+      const Real cx = Real(d3q19::c[i][0]), cy = Real(d3q19::c[i][1]), cz = Real(d3q19::c[i][2]);
+      const Real w = Real(d3q19::w[i]);
+      const Real cu = cx * ux + cy * uy + cz * uz;
+      d[i] = f[i] - w * rho * (Real(1) + Real(3) * cu + Real(4.5) * cu * cu - usq15);
+      if constexpr (Force) {
+        const Real cF = cx * Fx + cy * Fy + cz * Fz;
+        src[i] = w * (Real(3) * (cF - uF) + Real(9) * cu * cF);
+      }
+    }
+    Real y[Q];
+#pragma GCC unroll 19
+    for (int k = 0; k < Q; ++k) {
+      Real md = 0, ms = 0;
+#pragma GCC unroll 19
+      for (int i = 0; i < Q; ++i) {
+        md += Real(mrt_basis.m[k][i]) * d[i];
+        if constexpr (Force)
+          ms += Real(mrt_basis.m[k][i]) * src[i];
+      }
+      y[k] = (p.s[k] * md - (Force ? (Real(1) - Real(0.5) * p.s[k]) * ms : Real(0))) * Real(1.0 / mrt_basis.norm2[k]);
+    }
+#pragma GCC unroll 19
+    for (int i = 0; i < Q; ++i) {
+      Real back = 0;
+#pragma GCC unroll 19
+      for (int k = 0; k < Q; ++k)
+        back += Real(mrt_basis.m[k][i]) * y[k];
+      f[i] -= back;
+    }
+  }
+};
+
+} // namespace lbmix::lbm::detail

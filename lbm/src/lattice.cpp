@@ -1,0 +1,403 @@
+#include "lbm/lattice.hpp"
+
+#include "collision.hpp"
+
+#include <cmath>
+#include <omp.h>
+#include <vector>
+
+namespace lbmix::lbm {
+
+using d3q19::Q;
+
+namespace detail {
+template <class Real>
+CollisionParams<Real> make_params(const CollisionConfig& c) {
+  CollisionParams<Real> p{};
+  const double wp = 1.0 / c.tau;
+  double wm = wp;
+  if (c.kind == CollisionKind::TRT)
+    wm = 1.0 / (c.magic / (c.tau - 0.5) + 0.5); // Lambda = (tau+ - 1/2)(tau- - 1/2)
+  p.omega_plus = Real(wp);
+  p.omega_minus = Real(wm);
+  // Moment order of collision.hpp: rho e eps jx qx jy qy jz qz 3pxx 3pixx pww piww pxy pyz pxz mx my mz.
+  const auto& r = c.mrt;
+  const double s[Q] = {1.0, r.s_e, r.s_eps, 1.0, r.s_q, 1.0, r.s_q, 1.0, r.s_q, wp,
+                       r.s_pi, wp, r.s_pi, wp, wp, wp, r.s_m, r.s_m, r.s_m};
+  for (int k = 0; k < Q; ++k)
+    p.s[k] = Real(s[k]);
+  return p;
+}
+template CollisionParams<float> make_params<float>(const CollisionConfig&);
+template CollisionParams<double> make_params<double>(const CollisionConfig&);
+} // namespace detail
+
+namespace {
+
+// Padding between direction arrays: 192 bytes, so the 19 arrays start at 19 different offsets
+// modulo 4 KiB (no L1 set or 4K-aliasing conflicts between the streams of one row).
+template <class Real>
+std::size_t padded_stride(std::size_t n) {
+  const std::size_t line = 64 / sizeof(Real);
+  return ((n + line - 1) / line) * line + 192 / sizeof(Real);
+}
+
+// Where one population of cell (x,y,z) comes from (read) or goes to (write) in the odd (neighbour)
+// step of the AA pattern, boundaries applied. `offset` is an index into the population array,
+// `add` the moving-wall term.
+struct Link {
+  std::ptrdiff_t offset;
+  double add;
+};
+
+struct Geometry {
+  int n[3];
+  bool periodic[3];
+  std::array<std::array<double, 3>, 6> wall_velocity;
+  std::size_t stride;
+  std::size_t index(int x, int y, int z) const {
+    return std::size_t(x) + std::size_t(n[0]) * (std::size_t(y) + std::size_t(n[1]) * std::size_t(z));
+  }
+  // Resolves the neighbour p + sign*c_i: wraps periodic axes; returns false if it lies behind a
+  // wall, with the wall velocity (first wall found in the order z, y, x, for edge links).
+  bool neighbour(const int (&p)[3], int i, int sign, int (&q)[3], std::array<double, 3>& uw) const {
+    bool inside = true;
+    for (int a = 2; a >= 0; --a) {
+      q[a] = p[a] + sign * d3q19::c[i][a];
+      if (q[a] < 0 || q[a] >= n[a]) {
+        if (periodic[a]) {
+          q[a] = (q[a] + n[a]) % n[a];
+        } else if (inside) {
+          inside = false;
+          uw = wall_velocity[2 * a + (q[a] < 0 ? 0 : 1)];
+        }
+      }
+    }
+    return inside;
+  }
+  // Odd step, read of direction i at cell p: slot opposite(i) at p - c_i, or, behind a wall, the
+  // cell's own slot i (its post-collision population heading into the wall) plus 6 w_i c_i.u_w.
+  Link read(const int (&p)[3], int i) const {
+    int q[3];
+    std::array<double, 3> uw{};
+    if (neighbour(p, i, -1, q, uw))
+      return {std::ptrdiff_t(d3q19::opposite[i] * stride + index(q[0], q[1], q[2])), 0.0};
+    const double cu = d3q19::c[i][0] * uw[0] + d3q19::c[i][1] * uw[1] + d3q19::c[i][2] * uw[2];
+    return {std::ptrdiff_t(i * stride + index(p[0], p[1], p[2])), 6.0 * d3q19::w[i] * cu};
+  }
+  // Odd step, write of direction i from cell p: slot i at p + c_i, or, behind a wall, reflected
+  // into the cell's own slot opposite(i) minus 6 w_i c_i.u_w.
+  Link write(const int (&p)[3], int i) const {
+    int q[3];
+    std::array<double, 3> uw{};
+    if (neighbour(p, i, +1, q, uw))
+      return {std::ptrdiff_t(i * stride + index(q[0], q[1], q[2])), 0.0};
+    const double cu = d3q19::c[i][0] * uw[0] + d3q19::c[i][1] * uw[1] + d3q19::c[i][2] * uw[2];
+    return {std::ptrdiff_t(d3q19::opposite[i] * stride + index(p[0], p[1], p[2])), -6.0 * d3q19::w[i] * cu};
+  }
+};
+
+template <class Real>
+Geometry make_geometry(const LatticeConfig& cfg, std::size_t stride) {
+  Geometry g{};
+  for (int a = 0; a < 3; ++a) {
+    g.n[a] = cfg.size[a];
+    g.periodic[a] = cfg.boundaries.periodic(a);
+  }
+  for (int f = 0; f < 6; ++f)
+    g.wall_velocity[f] = cfg.boundaries.faces[f].velocity;
+  g.stride = stride;
+  return g;
+}
+
+// One row segment [x0, x1) of cells that share the same link pattern: population i of cell x is
+// read from f[so[i] + x] + sa[i] and written to f[wo[i] + x] (plus wa[i]). In-place safe: the
+// set of locations a cell reads is exactly the set it writes, and no two cells share one.
+template <class Real, class Op, bool Force, bool StoreU>
+inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q], const std::ptrdiff_t (&wo)[Q],
+                            const Real (&wa)[Q], std::ptrdiff_t x0, std::ptrdiff_t x1, const Real* fx, const Real* fy,
+                            const Real* fz, Real* ux, Real* uy, Real* uz, const detail::CollisionParams<Real>& p) {
+#pragma omp simd
+  for (std::ptrdiff_t x = x0; x < x1; ++x) {
+    Real g[Q];
+#pragma GCC unroll 19
+    for (int i = 0; i < Q; ++i)
+      g[i] = f[so[i] + x] + sa[i];
+    Real Fx = 0, Fy = 0, Fz = 0;
+    if constexpr (Force) {
+      Fx = fx[x];
+      Fy = fy[x];
+      Fz = fz[x];
+    }
+    Real rho, u, v, w;
+    Op::template collide<Real, Force>(g, Fx, Fy, Fz, p, rho, u, v, w);
+    if constexpr (StoreU) {
+      ux[x] = u;
+      uy[x] = v;
+      uz[x] = w;
+    }
+#pragma GCC unroll 19
+    for (int i = 0; i < Q; ++i)
+      f[wo[i] + x] = g[i] + wa[i];
+  }
+}
+
+} // namespace
+
+template <class Real>
+Lattice<Real>::Lattice(const LatticeConfig& cfg) : cfg_(cfg) {
+  validate(cfg_);
+  nx_ = std::size_t(cfg_.size[0]);
+  ny_ = std::size_t(cfg_.size[1]);
+  nz_ = std::size_t(cfg_.size[2]);
+  n_ = nx_ * ny_ * nz_;
+  stride_ = padded_stride<Real>(n_);
+  f_ = AlignedBuffer<Real>(stride_ * Q);
+  for (int a = 0; a < 3; ++a) {
+    if (cfg_.store_velocity)
+      velocity_[a] = AlignedBuffer<Real>(n_);
+    if (cfg_.with_force)
+      force_[a] = AlignedBuffer<Real>(n_);
+  }
+  first_touch();
+}
+
+template <class Real>
+void Lattice<Real>::first_touch() {
+  // Same static schedule over (z, y) rows as step(), so each thread's pages sit near it.
+  const int nz = cfg_.size[2], ny = cfg_.size[1];
+  Real* f = f_.data();
+#pragma omp parallel for collapse(2) schedule(static)
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y) {
+      const std::size_t row = index(0, y, z);
+      for (int i = 0; i < Q; ++i)
+        for (std::size_t x = 0; x < nx_; ++x)
+          f[i * stride_ + row + x] = Real(d3q19::w[i]);
+      for (int a = 0; a < 3; ++a) {
+        if (cfg_.store_velocity)
+          for (std::size_t x = 0; x < nx_; ++x)
+            velocity_[a][row + x] = Real(0);
+        if (cfg_.with_force)
+          for (std::size_t x = 0; x < nx_; ++x)
+            force_[a][row + x] = Real(0);
+      }
+    }
+}
+
+template <class Real>
+void Lattice<Real>::fill_force(std::array<double, 3> value) {
+  if (!cfg_.with_force)
+    return;
+  const std::ptrdiff_t n = std::ptrdiff_t(n_);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a)
+      force_[a][i] = Real(value[a]);
+}
+
+template <class Real>
+void Lattice<Real>::step() {
+  const bool force = cfg_.with_force, store = cfg_.store_velocity;
+  switch (cfg_.collision.kind) {
+  case CollisionKind::BGK:
+  case CollisionKind::TRT:
+    if (force)
+      store ? run_step<detail::Trt, true, true>() : run_step<detail::Trt, true, false>();
+    else
+      store ? run_step<detail::Trt, false, true>() : run_step<detail::Trt, false, false>();
+    break;
+  case CollisionKind::MRT:
+    if (force)
+      store ? run_step<detail::Mrt, true, true>() : run_step<detail::Mrt, true, false>();
+    else
+      store ? run_step<detail::Mrt, false, true>() : run_step<detail::Mrt, false, false>();
+    break;
+  }
+  ++time_;
+}
+
+template <class Real>
+template <class Op, bool Force, bool StoreU>
+void Lattice<Real>::run_step() {
+  const auto params = detail::make_params<Real>(cfg_.collision);
+  const Geometry geo = make_geometry<Real>(cfg_, stride_);
+  const int nx = cfg_.size[0], ny = cfg_.size[1], nz = cfg_.size[2];
+  const bool even = (time_ % 2) == 0;
+  Real* f = f_.data();
+  const Real* fx = Force ? force_[0].data() : nullptr;
+  const Real* fy = Force ? force_[1].data() : nullptr;
+  const Real* fz = Force ? force_[2].data() : nullptr;
+  Real* ux = StoreU ? velocity_[0].data() : nullptr;
+  Real* uy = StoreU ? velocity_[1].data() : nullptr;
+  Real* uz = StoreU ? velocity_[2].data() : nullptr;
+
+#pragma omp parallel for collapse(2) schedule(static)
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y) {
+      const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
+      const Real* rfx = Force ? fx + row : nullptr;
+      const Real* rfy = Force ? fy + row : nullptr;
+      const Real* rfz = Force ? fz + row : nullptr;
+      Real* rux = StoreU ? ux + row : nullptr;
+      Real* ruy = StoreU ? uy + row : nullptr;
+      Real* ruz = StoreU ? uz + row : nullptr;
+      std::ptrdiff_t so[Q], wo[Q];
+      Real sa[Q], wa[Q];
+      if (even) {
+        // Local step: read slot i, write slot opposite(i) of the same cell.
+        for (int i = 0; i < Q; ++i) {
+          so[i] = std::ptrdiff_t(i * stride_);
+          wo[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
+          sa[i] = wa[i] = Real(0);
+        }
+        collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, 0, nx, rfx, rfy, rfz, rux, ruy, ruz, params);
+        continue;
+      }
+      // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
+      // interior cells share one link pattern per row.
+      auto segment = [&](int x0, int x1) {
+        const int p[3] = {x0, y, z};
+        for (int i = 0; i < Q; ++i) {
+          const Link r = geo.read(p, i), w = geo.write(p, i);
+          so[i] = r.offset - row - x0;
+          wo[i] = w.offset - row - x0;
+          sa[i] = Real(r.add);
+          wa[i] = Real(w.add);
+        }
+        collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, x0, x1, rfx, rfy, rfz, rux, ruy, ruz,
+                                                 params);
+      };
+      if (nx <= 2) {
+        for (int x = 0; x < nx; ++x)
+          segment(x, x + 1);
+      } else {
+        segment(0, 1);
+        segment(1, nx - 1);
+        segment(nx - 1, nx);
+      }
+    }
+}
+
+template <class Real>
+void Lattice<Real>::populations(std::size_t idx, Real (&f)[Q]) const {
+  if (time_ % 2 == 0) {
+    for (int i = 0; i < Q; ++i)
+      f[i] = f_[i * stride_ + idx];
+    return;
+  }
+  // After an even (local) step the populations about to stream into this cell sit where the
+  // odd step would read them.
+  const Geometry geo = make_geometry<Real>(cfg_, stride_);
+  const int x = int(idx % nx_), y = int((idx / nx_) % ny_), z = int(idx / (nx_ * ny_));
+  const int p[3] = {x, y, z};
+  for (int i = 0; i < Q; ++i) {
+    const Link r = geo.read(p, i);
+    f[i] = f_[std::size_t(r.offset)] + Real(r.add);
+  }
+}
+
+template <class Real>
+void Lattice<Real>::set_populations(std::size_t idx, const Real (&f)[Q]) {
+  if (time_ % 2 != 0)
+    throw std::logic_error("Lattice::set_populations is only defined at even time steps");
+  for (int i = 0; i < Q; ++i)
+    f_[i * stride_ + idx] = f[i];
+}
+
+template <class Real>
+Macroscopic<Real> Lattice<Real>::macroscopic(std::size_t idx) const {
+  Real f[Q];
+  populations(idx, f);
+  Real F[3] = {0, 0, 0};
+  if (cfg_.with_force)
+    for (int a = 0; a < 3; ++a)
+      F[a] = force_[a][idx];
+  Macroscopic<Real> m{};
+  detail::moments(f, F[0], F[1], F[2], m.rho, m.u[0], m.u[1], m.u[2]);
+  return m;
+}
+
+template <class Real>
+void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, std::array<int, 3> lo,
+                                        std::array<int, 3> hi) const {
+#pragma omp parallel for collapse(2) schedule(static)
+  for (int z = lo[2]; z < hi[2]; ++z)
+    for (int y = lo[1]; y < hi[1]; ++y)
+      for (int x = lo[0]; x < hi[0]; ++x) {
+        const std::size_t idx = index(x, y, z);
+        const Macroscopic<Real> m = macroscopic(idx);
+        if (rho)
+          rho[idx] = m.rho;
+        ux[idx] = m.u[0];
+        uy[idx] = m.u[1];
+        uz[idx] = m.u[2];
+      }
+}
+
+namespace {
+// Sums over z-planes: each plane is summed by one thread, planes are added in order, so the
+// result does not depend on the thread count.
+template <class Fn>
+double ordered_plane_sum(int nz, Fn&& plane) {
+  std::vector<double> partial(std::size_t(nz), 0.0);
+#pragma omp parallel for schedule(static)
+  for (int z = 0; z < nz; ++z)
+    partial[std::size_t(z)] = plane(z);
+  double s = 0.0;
+  for (double v : partial)
+    s += v;
+  return s;
+}
+} // namespace
+
+template <class Real>
+double Lattice<Real>::total_mass() const {
+  return ordered_plane_sum(cfg_.size[2], [&](int z) {
+    double s = 0.0;
+    for (int i = 0; i < Q; ++i)
+      for (int y = 0; y < cfg_.size[1]; ++y) {
+        const std::size_t row = i * stride_ + index(0, y, z);
+        for (std::size_t x = 0; x < nx_; ++x)
+          s += double(f_[row + x]);
+      }
+    return s;
+  });
+}
+
+template <class Real>
+double Lattice<Real>::kinetic_energy() const {
+  return ordered_plane_sum(cfg_.size[2], [&](int z) {
+    double s = 0.0;
+    for (int y = 0; y < cfg_.size[1]; ++y)
+      for (int x = 0; x < cfg_.size[0]; ++x) {
+        const auto m = macroscopic(index(x, y, z));
+        s += 0.5 * double(m.rho) *
+             (double(m.u[0]) * m.u[0] + double(m.u[1]) * m.u[1] + double(m.u[2]) * m.u[2]);
+      }
+    return s;
+  });
+}
+
+template <class Real>
+std::size_t Lattice<Real>::memory_bytes() const {
+  std::size_t b = f_.size() * sizeof(Real);
+  for (int a = 0; a < 3; ++a)
+    b += (velocity_[a].size() + force_[a].size()) * sizeof(Real);
+  return b;
+}
+
+template <class Real>
+double Lattice<Real>::bytes_per_cell(const LatticeConfig& cfg) {
+  double b = Q * sizeof(Real);
+  if (cfg.with_force)
+    b += 3 * sizeof(Real);
+  if (cfg.store_velocity)
+    b += 3 * sizeof(Real);
+  return b;
+}
+
+template class Lattice<float>;
+template class Lattice<double>;
+
+} // namespace lbmix::lbm

@@ -1,0 +1,72 @@
+#include "lbm/memory_bandwidth.hpp"
+
+#include "lbm/aligned_buffer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <omp.h>
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+namespace lbmix::lbm {
+
+namespace {
+template <class Fn>
+double best_seconds(int repeats, Fn&& fn) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fn();
+    const auto t1 = std::chrono::steady_clock::now();
+    best = std::min(best, std::chrono::duration<double>(t1 - t0).count());
+  }
+  return best;
+}
+} // namespace
+
+BandwidthResult measure_bandwidth(std::size_t bytes_total, int repeats) {
+  const std::ptrdiff_t n = std::ptrdiff_t(bytes_total / (3 * sizeof(double))) / 8 * 8;
+  AlignedBuffer<double> a{std::size_t(n)}, b{std::size_t(n)}, c{std::size_t(n)};
+  double* pa = a.data();
+  double* pb = b.data();
+  double* pc = c.data();
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    pa[i] = 1.0;
+    pb[i] = 2.0;
+    pc[i] = 0.0;
+  }
+  const double scalar = 3.0;
+  const double t_copy = best_seconds(repeats, [&] {
+#pragma omp parallel for simd schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      pc[i] = pa[i];
+  });
+  const double t_triad = best_seconds(repeats, [&] {
+#pragma omp parallel for simd schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      pa[i] = pb[i] + scalar * pc[i];
+  });
+  double t_nt = 0.0;
+#if defined(__SSE2__)
+  t_nt = best_seconds(repeats, [&] {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; i += 8)
+      for (int k = 0; k < 8; k += 2)
+        _mm_stream_pd(pc + i + k, _mm_load_pd(pb + i + k));
+    _mm_sfence();
+  });
+#endif
+  BandwidthResult r{};
+  const double bytes = double(n) * sizeof(double);
+  r.copy_gb_s = 3.0 * bytes / t_copy * 1e-9;
+  r.triad_gb_s = 4.0 * bytes / t_triad * 1e-9;
+  r.copy_nt_gb_s = t_nt > 0.0 ? 2.0 * bytes / t_nt * 1e-9 : 0.0;
+  r.best_gb_s = std::max({r.copy_gb_s, r.triad_gb_s, r.copy_nt_gb_s});
+  r.bytes_total = std::size_t(3 * bytes);
+  return r;
+}
+
+} // namespace lbmix::lbm
