@@ -41,14 +41,15 @@ void validate(const LatticeConfig& cfg) {
   if (!(c.tau > 0.5) || !std::isfinite(c.tau))
     throw std::invalid_argument(
         fmt::format("relaxation time tau = {} gives a viscosity <= 0; accepted: tau > 0.5", c.tau));
-  if (c.kind == CollisionKind::TRT && !(c.magic > 0.0 && std::isfinite(c.magic)))
+  if (c.kind != CollisionKind::BGK && !(c.magic > 0.0 && std::isfinite(c.magic)))
     throw std::invalid_argument(fmt::format("TRT magic parameter = {}; accepted: > 0 (3/16 or 1/4 usual)", c.magic));
   if (c.kind == CollisionKind::MRT) {
     const double rates[] = {c.mrt.s_e, c.mrt.s_eps, c.mrt.s_q, c.mrt.s_pi, c.mrt.s_m};
     static constexpr const char* names[] = {"s_e", "s_eps", "s_q", "s_pi", "s_m"};
     for (int k = 0; k < 5; ++k)
-      if (!(rates[k] > 0.0 && rates[k] < 2.0))
-        throw std::invalid_argument(fmt::format("MRT rate {} = {}; accepted: 0 < s < 2", names[k], rates[k]));
+      if (!(rates[k] > 0.0 && rates[k] < 2.0) && !((k == 2 || k == 4) && rates[k] == 0.0))
+        throw std::invalid_argument(fmt::format("MRT rate {} = {}; accepted: 0 < s < 2{}", names[k], rates[k],
+                                                (k == 2 || k == 4) ? " (or 0: from the magic parameter)" : ""));
   }
 }
 

@@ -15,15 +15,17 @@ template <class Real>
 CollisionParams<Real> make_params(const CollisionConfig& c) {
   CollisionParams<Real> p{};
   const double wp = 1.0 / c.tau;
-  double wm = wp;
-  if (c.kind == CollisionKind::TRT)
-    wm = 1.0 / (c.magic / (c.tau - 0.5) + 0.5); // Lambda = (tau+ - 1/2)(tau- - 1/2)
+  // Lambda = (1/w+ - 1/2)(1/w- - 1/2)
+  const double w_magic = 1.0 / (c.magic / (c.tau - 0.5) + 0.5);
+  const double wm = c.kind == CollisionKind::TRT ? w_magic : wp;
   p.omega_plus = Real(wp);
   p.omega_minus = Real(wm);
   // Moment order of collision.hpp: rho e eps jx qx jy qy jz qz 3pxx 3pixx pww piww pxy pyz pxz mx my mz.
   const auto& r = c.mrt;
-  const double s[Q] = {1.0, r.s_e, r.s_eps, 1.0, r.s_q, 1.0, r.s_q, 1.0, r.s_q, wp,
-                       r.s_pi, wp, r.s_pi, wp, wp, wp, r.s_m, r.s_m, r.s_m};
+  const double sq = r.s_q > 0.0 ? r.s_q : w_magic;
+  const double sm = r.s_m > 0.0 ? r.s_m : w_magic;
+  const double s[Q] = {1.0, r.s_e, r.s_eps, 1.0, sq, 1.0, sq, 1.0, sq, wp,
+                       r.s_pi, wp, r.s_pi, wp, wp, wp, sm, sm, sm};
   for (int k = 0; k < Q; ++k)
     p.s[k] = Real(s[k]);
   return p;

@@ -15,21 +15,25 @@ std::string_view to_string(CollisionKind k);
 // Parses "bgk", "trt", "mrt"; throws std::invalid_argument listing the accepted names.
 CollisionKind collision_from_string(std::string_view name);
 
-// Relaxation rates of the non-hydrodynamic MRT moments (d'Humieres et al. 2002, Eq. 3.x; the
-// shear rate always follows from tau). Defaults are those of the paper's stability analysis;
-// s_e sets the bulk viscosity nu_b = (2/9)(1/s_e - 1/2).
+// Relaxation rates of the non-hydrodynamic MRT moments (d'Humieres et al. 2002; the shear rate
+// always follows from tau). The even ones (s_e, s_eps, s_pi) default to that paper's values; s_e
+// sets the bulk viscosity nu_b = (2/9)(1/s_e - 1/2). The odd ones default to the TRT magic rate.
 struct MrtRates {
   double s_e = 1.19;       // energy (bulk viscosity)
   double s_eps = 1.4;      // energy square
-  double s_q = 1.2;        // energy flux
+  double s_q = 0.0;        // energy flux; 0 means: from the magic parameter, as TRT's odd rate
+                           // (Lambda = (1/s_nu - 1/2)(1/s_q - 1/2)). With all odd rates magic,
+                           // bounce-back walls sit exactly half-way (Ginzburg & d'Humieres 2003);
+                           // d'Humieres et al. (2002) used s_q = 1.2, s_m = 1.98.
   double s_pi = 1.4;       // fourth-order "pi" moments
-  double s_m = 1.98;       // third-order "m" moments
+  double s_m = 0.0;        // third-order "m" moments; 0 means: from the magic parameter, like s_q
 };
 
 struct CollisionConfig {
   CollisionKind kind = CollisionKind::TRT;
   double tau = 0.6;            // shear relaxation time; nu = (tau - 1/2)/3. Must exceed 0.5.
-  double magic = 3.0 / 16.0;   // TRT Lambda; 3/16 puts a bounce-back wall exactly half-way.
+  double magic = 3.0 / 16.0;   // Lambda of TRT (and of MRT's s_q when that is 0); 3/16 puts a
+                               // bounce-back wall exactly half-way.
   MrtRates mrt{};
 };
 
