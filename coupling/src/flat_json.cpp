@@ -12,10 +12,18 @@ std::string quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     switch (c) {
-    case '"': out += "\\\""; break;
-    case '\\': out += "\\\\"; break;
-    case '\n': out += "\\n"; break;
-    case '\t': out += "\\t"; break;
+    case '"':
+      out += "\\\"";
+      break;
+    case '\\':
+      out += "\\\\";
+      break;
+    case '\n':
+      out += "\\n";
+      break;
+    case '\t':
+      out += "\\t";
+      break;
     default:
       if (static_cast<unsigned char>(c) < 0x20)
         out += fmt::format("\\u{:04x}", static_cast<int>(c));
@@ -27,7 +35,9 @@ std::string quote(const std::string& s) {
 }
 
 // JSON has no NaN or infinity; they are written as null so that readers fail loudly on use.
-std::string number(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; }
+std::string number(double v) {
+  return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null";
+}
 
 struct ValueWriter {
   std::string operator()(double v) const { return number(v); }
@@ -55,8 +65,8 @@ void FlatJson::put(const std::string& key, Value v) {
 std::string FlatJson::dump() const {
   std::string out = "{\n";
   for (std::size_t i = 0; i < entries_.size(); ++i)
-    out += fmt::format("  {}: {}{}\n", quote(entries_[i].first), std::visit(ValueWriter{}, entries_[i].second),
-                       i + 1 < entries_.size() ? "," : "");
+    out += fmt::format("  {}: {}{}\n", quote(entries_[i].first),
+                       std::visit(ValueWriter{}, entries_[i].second), i + 1 < entries_.size() ? "," : "");
   return out + "}\n";
 }
 

@@ -1,0 +1,108 @@
+#pragma once
+// A thin RAII layer over the HDF5 C API (Debian's libhdf5 1.10) for run.h5 and checkpoints:
+// attributes, fixed datasets written once (field snapshots, per-sphere state per output step)
+// and extendible time series appended row by row. Datasets are addressed by absolute paths
+// ("/series/spheres", "/fields/fluid/000012/ux"); groups on the way are created as needed.
+// Array layout is C order: a 3-D field of nx*ny*nz nodes with idx = x + nx*(y + ny*z) (grid.txt)
+// is the dataset [nz][ny][nx], so it is written straight from the solver's arrays.
+// Not thread-safe (HDF5 1.10 serial): call from the serial part of the time step.
+#include <cstdint>
+#include <filesystem>
+#include <hdf5.h>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lbmix::coupling {
+
+// Owns one hid_t and closes it with the matching H5?close.
+class H5Id {
+public:
+  using Closer = herr_t (*)(hid_t);
+  H5Id() = default;
+  H5Id(hid_t id, Closer close) : id_(id), close_(close) {}
+  H5Id(H5Id&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = H5I_INVALID_HID; }
+  H5Id& operator=(H5Id&& o) noexcept;
+  H5Id(const H5Id&) = delete;
+  H5Id& operator=(const H5Id&) = delete;
+  ~H5Id() { reset(); }
+  void reset();
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer close_ = nullptr;
+};
+
+// How a floating-point array is stored in the file: as in memory, or converted (HDF5 converts
+// during the write) to 32-bit or 64-bit floats. Single precision halves the size of field output.
+enum class Stored { as_is, float32, float64 };
+
+class H5File {
+public:
+  // Creates (truncating) `path`. Throws std::runtime_error naming the file on failure.
+  static H5File create(const std::filesystem::path& path);
+  // Opens an existing file read-only; throws InputError naming the file if it is missing or not
+  // HDF5 (a checkpoint or result given by the user).
+  static H5File open_read(const std::filesystem::path& path);
+
+  hid_t id() const { return file_.get(); }
+  const std::filesystem::path& path() const { return path_; }
+  bool exists(std::string_view object) const;
+  void flush();
+  void close() { file_.reset(); }
+
+  // Attributes on `object` ("/" for the file, or a group or dataset, created as a group if absent).
+  // Strings are variable-length UTF-8 (h5py reads them as str).
+  void set_attribute(std::string_view object, std::string_view name, std::string_view text);
+  void set_attribute(std::string_view object, std::string_view name, const char* text) {
+    set_attribute(object, name, std::string_view(text));
+  }
+  void set_attribute(std::string_view object, std::string_view name, double value);
+  void set_attribute(std::string_view object, std::string_view name, long long value);
+  std::string read_string_attribute(std::string_view object, std::string_view name) const;
+  double read_double_attribute(std::string_view object, std::string_view name) const;
+  long long read_int_attribute(std::string_view object, std::string_view name) const;
+
+  // Writes a new dataset of shape `dims` (product == data.size()) from `data`. T is one of
+  // double, float, int64_t, int32_t, uint64_t, uint32_t, uint8_t. Throws if it exists.
+  template <class T>
+  void write(std::string_view path, std::span<const T> data, const std::vector<std::size_t>& dims,
+             Stored stored = Stored::as_is);
+  template <class T>
+  void write(std::string_view path, const std::vector<T>& data, const std::vector<std::size_t>& dims,
+             Stored stored = Stored::as_is) {
+    write<T>(path, std::span<const T>(data), dims, stored);
+  }
+
+  // Extendible time series. append(): 1-D dataset [n] of doubles, one value per call.
+  // append_row(): 2-D [n × k], one row of k values per call; k is fixed by the first call, and
+  // `columns` (e.g. "t_s,gap_m,u_m_s") is stored as the attribute "columns" on that call.
+  void append(std::string_view path, double value);
+  void append_row(std::string_view path, std::span<const double> row, std::string_view columns = "");
+
+  // Shape of a dataset.
+  std::vector<std::size_t> dims(std::string_view path) const;
+  // Reads a whole dataset converted to T. With `exact_type`, throws InputError unless the stored
+  // type is exactly T (no conversion: checkpoints must round-trip bit for bit).
+  template <class T>
+  std::vector<T> read(std::string_view path, bool exact_type = false) const;
+  // Reads into `out`, whose size must equal the dataset's element count (InputError otherwise).
+  template <class T>
+  void read_into(std::string_view path, std::span<T> out, bool exact_type = false) const;
+
+private:
+  H5File(H5Id file, std::filesystem::path path) : file_(std::move(file)), path_(std::move(path)) {}
+  hid_t open_object(std::string_view object, H5Id& holder) const;
+  void check_stored_type(std::string_view path, hid_t dataset, hid_t mem_type) const;
+  H5Id file_;
+  std::filesystem::path path_;
+};
+
+// "/parent/000042": the group of output step `index` under `parent` (zero-padded, so that
+// h5ls and h5py list steps in order).
+std::string step_group(std::string_view parent, long long index);
+
+} // namespace lbmix::coupling

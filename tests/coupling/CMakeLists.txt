@@ -1,0 +1,11 @@
+# Unit tests of libcoupling (label `coupling`); they link only lbmix::coupling (design.md rule).
+add_executable(test_coupling
+  config_test.cpp
+  output_test.cpp
+  progress_timers_test.cpp
+  reference_test.cpp
+  units_test.cpp)
+target_link_libraries(test_coupling PRIVATE lbmix::coupling GTest::gtest_main lbmix_options)
+# The reference CSVs are checked against the C++ tables.
+target_compile_definitions(test_coupling PRIVATE LBMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_coupling PROPERTIES LABELS coupling DISCOVERY_TIMEOUT 60)
