@@ -1,0 +1,129 @@
+#include "ibm/rigid_bodies.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+
+namespace lbmix::ibm {
+
+Mat3 rotation_about_axis(const Vec3& axis, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle), t = 1.0 - c;
+  const double x = axis[0], y = axis[1], z = axis[2];
+  return {t * x * x + c,     t * x * y - s * z, t * x * z + s * y, //
+          t * x * y + s * z, t * y * y + c,     t * y * z - s * x, //
+          t * x * z - s * y, t * y * z + s * x, t * z * z + c};
+}
+
+Mat3 rotation_from_quaternion(const std::array<double, 4>& q) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  return {1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z),       2.0 * (x * z + w * y), //
+          2.0 * (x * y + w * z),       1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x), //
+          2.0 * (x * z - w * y),       2.0 * (y * z + w * x),       1.0 - 2.0 * (x * x + y * y)};
+}
+
+void MarkerTemplate::add(const Vec3& x, double a) {
+  for (int d = 0; d < 3; ++d)
+    position[d].push_back(x[d]);
+  area.push_back(a);
+}
+
+std::size_t RigidBodies::marker_count() const {
+  return size() == 0 ? 0 : marker_begin.back() + marker_count(size() - 1);
+}
+
+std::int32_t RigidBodies::add_template(MarkerTemplate t) {
+  templates.push_back(std::move(t));
+  return static_cast<std::int32_t>(templates.size() - 1);
+}
+
+std::size_t RigidBodies::add_body(std::int32_t tid, const Vec3& c, const Vec3& v, const Vec3& w,
+                                  const Mat3& r) {
+  if (tid < 0 || static_cast<std::size_t>(tid) >= templates.size())
+    throw std::out_of_range("ibm::RigidBodies::add_body: no template with this id");
+  const std::size_t first = marker_count();
+  template_id.push_back(tid);
+  marker_begin.push_back(first);
+  for (int d = 0; d < 3; ++d) {
+    centre[d].push_back(c[d]);
+    velocity[d].push_back(v[d]);
+    omega[d].push_back(w[d]);
+  }
+  rotation.push_back(r);
+  return size() - 1;
+}
+
+void RigidBodies::set_state(std::size_t b, const Vec3& c, const Mat3& r, const Vec3& v, const Vec3& w) {
+  for (int d = 0; d < 3; ++d) {
+    centre[d][b] = c[d];
+    velocity[d][b] = v[d];
+    omega[d][b] = w[d];
+  }
+  rotation[b] = r;
+}
+
+void pose_markers(const RigidBodies& bodies, MarkerSet& m) {
+  const std::size_t total = bodies.marker_count();
+  if (m.size() != total)
+    m.resize(total);
+  const auto nb = static_cast<std::ptrdiff_t>(bodies.size());
+#pragma omp parallel for schedule(dynamic, 16)
+  for (std::ptrdiff_t b = 0; b < nb; ++b) {
+    const MarkerTemplate& t = bodies.templates[bodies.template_id[b]];
+    const Mat3& R = bodies.rotation[b];
+    const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
+    const double vx = bodies.velocity[0][b], vy = bodies.velocity[1][b], vz = bodies.velocity[2][b];
+    const double wx = bodies.omega[0][b], wy = bodies.omega[1][b], wz = bodies.omega[2][b];
+    const std::size_t first = bodies.marker_begin[b];
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      const double px = t.position[0][k], py = t.position[1][k], pz = t.position[2][k];
+      // r = R x_t is the lab-frame arm X - c.
+      const double rx = R[0] * px + R[1] * py + R[2] * pz;
+      const double ry = R[3] * px + R[4] * py + R[5] * pz;
+      const double rz = R[6] * px + R[7] * py + R[8] * pz;
+      const std::size_t l = first + k;
+      m.position[0][l] = cx + rx;
+      m.position[1][l] = cy + ry;
+      m.position[2][l] = cz + rz;
+      m.u_target[0][l] = vx + (wy * rz - wz * ry);
+      m.u_target[1][l] = vy + (wz * rx - wx * rz);
+      m.u_target[2][l] = vz + (wx * ry - wy * rx);
+      m.area[l] = t.area[k];
+      m.body[l] = static_cast<std::int32_t>(b);
+    }
+  }
+}
+
+void body_loads(const RigidBodies& bodies, const MarkerSet& m, double spacing, BodyLoads& out) {
+  const std::size_t n = bodies.size();
+  for (int d = 0; d < 3; ++d) {
+    out.force[d].assign(n, 0.0);
+    out.torque[d].assign(n, 0.0);
+  }
+  const auto nb = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(dynamic, 16)
+  for (std::ptrdiff_t b = 0; b < nb; ++b) {
+    const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
+    const std::size_t first = bodies.marker_begin[b], last = first + bodies.marker_count(b);
+    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+    for (std::size_t l = first; l < last; ++l) { // serial, in marker order: deterministic
+      const double dv = m.area[l] * spacing;     // ΔV_l = A_l h
+      const double gx = m.force[0][l] * dv, gy = m.force[1][l] * dv, gz = m.force[2][l] * dv;
+      const double rx = m.position[0][l] - cx, ry = m.position[1][l] - cy, rz = m.position[2][l] - cz;
+      fx += gx;
+      fy += gy;
+      fz += gz;
+      tx += ry * gz - rz * gy;
+      ty += rz * gx - rx * gz;
+      tz += rx * gy - ry * gx;
+    }
+    // Action equals minus reaction: the markers push the fluid with Σ F ΔV.
+    out.force[0][b] = -fx;
+    out.force[1][b] = -fy;
+    out.force[2][b] = -fz;
+    out.torque[0][b] = -tx;
+    out.torque[1][b] = -ty;
+    out.torque[2][b] = -tz;
+  }
+}
+
+} // namespace lbmix::ibm
