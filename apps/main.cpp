@@ -1,5 +1,6 @@
 // The `lbmix` command: one subcommand per file (design.md), exit codes 0 / 2 (bad input) / 3
 // (numerical failure).
+#include "coupling/errors.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   lbmix::apps::Action action;
   lbmix::apps::register_bench(app, action);
+  lbmix::apps::register_calibrate(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -22,11 +24,11 @@ int main(int argc, char** argv) {
     return 2;
   try {
     return action();
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::invalid_argument& e) { // bad option values caught by a library's checks
     std::cerr << "lbmix: error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "lbmix: error: " << e.what() << "\n";
-    return 1;
+    return lbmix::coupling::exit_code_for(e);
   }
 }

@@ -1,6 +1,5 @@
 # libcoupling: units, configuration, output (HDF5/XDMF/JSON, checkpoints), progress and timers,
-# validation references. The time step that joins lbm, ibm and particles is added on top by the
-# lead; until then this library depends on none of them.
+# validation references, and the time step that joins lbm, ibm and particles.
 lbmix_add_library(coupling
   SOURCES
     src/checkpoint.cpp
@@ -12,12 +11,14 @@ lbmix_add_library(coupling
     src/output_folder.cpp
     src/progress.cpp
     src/reference.cpp
+    src/suspension.cpp
+    src/calibration.cpp
     src/timers.cpp
     src/units.cpp
     src/version.cpp
     src/xdmf.cpp
   # HDF5 is public: h5.hpp exposes hid_t so that the time step can add datasets of its own.
-  PUBLIC_DEPS fmt::fmt HDF5::HDF5
+  PUBLIC_DEPS lbmix::lbm lbmix::ibm lbmix::particles fmt::fmt HDF5::HDF5
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 target_compile_definitions(lbmix_coupling PRIVATE
   LBMIX_VERSION="${PROJECT_VERSION}" LBMIX_BUILD_TYPE="$<IF:$<CONFIG:>,unknown,$<CONFIG>>")

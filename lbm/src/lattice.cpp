@@ -156,8 +156,7 @@ Lattice<Real>::Lattice(const LatticeConfig& cfg) : cfg_(cfg) {
   stride_ = padded_stride<Real>(n_);
   f_ = AlignedBuffer<Real>(stride_ * Q);
   for (int a = 0; a < 3; ++a) {
-    if (cfg_.store_velocity)
-      velocity_[a] = AlignedBuffer<Real>(n_);
+    velocity_[a] = AlignedBuffer<Real>(n_);
     if (cfg_.with_force)
       force_[a] = AlignedBuffer<Real>(n_);
   }
@@ -177,9 +176,8 @@ void Lattice<Real>::first_touch() {
         for (std::size_t x = 0; x < nx_; ++x)
           f[i * stride_ + row + x] = Real(d3q19::w[i]);
       for (int a = 0; a < 3; ++a) {
-        if (cfg_.store_velocity)
-          for (std::size_t x = 0; x < nx_; ++x)
-            velocity_[a][row + x] = Real(0);
+        for (std::size_t x = 0; x < nx_; ++x)
+          velocity_[a][row + x] = Real(0);
         if (cfg_.with_force)
           for (std::size_t x = 0; x < nx_; ++x)
             force_[a][row + x] = Real(0);
@@ -337,6 +335,26 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
       }
 }
 
+template <class Real>
+void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask) const {
+  const int ny = cfg_.size[1], nz = cfg_.size[2];
+#pragma omp parallel for collapse(2) schedule(static)
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y) {
+      const std::size_t row = index(0, y, z);
+      for (std::size_t x = 0; x < nx_; ++x) {
+        if (!mask[row + x])
+          continue;
+        const Macroscopic<Real> m = macroscopic(row + x);
+        if (rho)
+          rho[row + x] = m.rho;
+        ux[row + x] = m.u[0];
+        uy[row + x] = m.u[1];
+        uz[row + x] = m.u[2];
+      }
+    }
+}
+
 namespace {
 // Sums over z-planes: each plane is summed by one thread, planes are added in order, so the
 // result does not depend on the thread count.
@@ -382,6 +400,22 @@ double Lattice<Real>::kinetic_energy() const {
 }
 
 template <class Real>
+std::array<double, 3> Lattice<Real>::total_momentum() const {
+  std::array<double, 3> j{};
+  for (int a = 0; a < 3; ++a)
+    j[a] = ordered_plane_sum(cfg_.size[2], [&](int z) {
+      double s = 0.0;
+      for (int y = 0; y < cfg_.size[1]; ++y)
+        for (int x = 0; x < cfg_.size[0]; ++x) {
+          const auto m = macroscopic(index(x, y, z));
+          s += double(m.rho) * double(m.u[a]);
+        }
+      return s;
+    });
+  return j;
+}
+
+template <class Real>
 std::size_t Lattice<Real>::memory_bytes() const {
   std::size_t b = f_.size() * sizeof(Real);
   for (int a = 0; a < 3; ++a)
@@ -394,8 +428,7 @@ double Lattice<Real>::bytes_per_cell(const LatticeConfig& cfg) {
   double b = Q * sizeof(Real);
   if (cfg.with_force)
     b += 3 * sizeof(Real);
-  if (cfg.store_velocity)
-    b += 3 * sizeof(Real);
+  b += 3 * sizeof(Real); // velocity field
   return b;
 }
 

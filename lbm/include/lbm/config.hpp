@@ -66,7 +66,8 @@ struct LatticeConfig {
   Boundaries boundaries{};
   CollisionConfig collision{};
   bool with_force = true;      // allocate a force-density field and apply it with Guo's scheme
-  bool store_velocity = true;  // each step writes the velocity of its collision to a field
+  bool store_velocity = true;  // each step writes the velocity of its collision to the velocity
+                               // field (always allocated; compute_macroscopic fills it on demand)
 };
 
 // Throws std::invalid_argument with a message that names the offending setting and the

@@ -64,9 +64,12 @@ public:
   void compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz) const {
     compute_macroscopic(rho, ux, uy, uz, {0, 0, 0}, cfg_.size);
   }
+  // The same at the cells whose mask entry (one byte per cell) is non-zero; others untouched.
+  void compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask) const;
 
-  // Fields. velocity(a): the velocity at the last collision (if store_velocity). force(a): the
-  // force density used by the next step (if with_force); it is kept, not cleared, by step().
+  // Fields. velocity(a): the velocity of the last collision if store_velocity, else whatever
+  // compute_macroscopic last wrote there. force(a): the force density used by the next step (if
+  // with_force); step() keeps it, it is not cleared.
   Real* velocity(int axis) { return velocity_[axis].data(); }
   const Real* velocity(int axis) const { return velocity_[axis].data(); }
   Real* force(int axis) { return force_[axis].data(); }
@@ -77,6 +80,8 @@ public:
   double total_mass() const;
   // Sum over cells of rho u^2 / 2, from the current populations.
   double kinetic_energy() const;
+  // Sum over cells of rho u (u including the half force), thread-count independent.
+  std::array<double, 3> total_momentum() const;
 
   // Bytes this lattice allocated, and the bytes per cell a configuration needs.
   std::size_t memory_bytes() const;

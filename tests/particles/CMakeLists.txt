@@ -1,0 +1,11 @@
+add_executable(test_particles
+  collision_model_test.cpp
+  hard_sphere_events_test.cpp
+  neighbour_search_test.cpp
+  lubrication_test.cpp
+  body_contact_test.cpp
+  equations_of_motion_test.cpp
+  bed_generator_test.cpp
+  benchmark_test.cpp)
+target_link_libraries(test_particles PRIVATE lbmix::particles GTest::gtest_main lbmix_options)
+gtest_discover_tests(test_particles PROPERTIES LABELS particles DISCOVERY_TIMEOUT 60)
