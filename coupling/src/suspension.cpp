@@ -4,8 +4,10 @@
 
 #include "ibm/sphere_surface.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -107,6 +109,7 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
   lp.s0_over_a = cfg_.lubrication_s0_over_a;
   lp.s1_over_a = cfg_.lubrication_s1_over_a;
   lp.reference_radius = cfg_.lubrication_reference_radius;
+  lp.walls = false; // sphere-wall lubrication is integrated implicitly in particles_substep
   lubrication_ = std::make_unique<particles::LubricationForces>(lp);
 
   // One marker template per distinct input radius.
@@ -127,6 +130,10 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
   lub_force_.assign(n, Eigen::Vector3d::Zero());
   prev_velocity_ = spheres_.velocity;
   prev_omega_ = spheres_.angular_velocity;
+  internal_p_.assign(n, Eigen::Vector3d::Zero());
+  internal_l_.assign(n, Eigen::Vector3d::Zero());
+  prev_internal_p_ = internal_p_;
+  prev_internal_l_ = internal_l_;
 
   t_fluid_ = timers_.add("fluid");
   t_ibm_ = timers_.add("ibm");
@@ -197,7 +204,14 @@ void Suspension::ibm_substep() {
     return;
   mark_supports();
   auto& lat = *lattice_;
-  lat.compute_macroscopic(nullptr, lat.velocity(0), lat.velocity(1), lat.velocity(2), mask_.data());
+  // The IB drives the velocity at the END of the coming collision (its post-collision momentum, which
+  // holds the whole force: Guo) to the surface velocity, so u* counts the body force in full and
+  // the response of that velocity to an added force density is 1/rho. Driving the velocity of the
+  // collision itself (half the force, response 1/(2 rho)) leaves a neutral period-two mode: the
+  // half force carried into the next step is corrected back by the next forcing, and with exact
+  // multi-direct forcing the IB force then alternates in sign (seen as a growing oscillation of
+  // freely moving spheres).
+  lat.compute_macroscopic(nullptr, lat.velocity(0), lat.velocity(1), lat.velocity(2), mask_.data(), 1.0);
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     const auto& x = spheres_.position[i];
     const auto& v = spheres_.velocity[i];
@@ -207,8 +221,7 @@ void Suspension::ibm_substep() {
   ibm::pose_markers(bodies_, markers_);
   plan_.build(lat.size(), grid_view(lat).periodic, 1.0, cfg_.kernel, markers_);
   ibm::ForcingConfig fc;
-  // Guo forcing: the velocity the next collision sees holds half the added force (rho_f = 1).
-  fc.response = 0.5;
+  fc.response = 1.0; // rho_f = 1, see above
   fc.max_iterations = cfg_.forcing_iterations;
   fc.tolerance = cfg_.forcing_tolerance;
   fc.measure_final_error = true;
@@ -216,11 +229,82 @@ void Suspension::ibm_substep() {
   report_.no_slip = rep.final_error;
   report_.forcing_iterations = rep.iterations;
   ibm::body_loads(bodies_, markers_, 1.0, loads_);
+  if (cfg_.integrator == ParticleIntegrator::InternalMomentum)
+    measure_internal_momentum();
   for (std::size_t i = 0; i < spheres_.size(); ++i)
     for (int a = 0; a < 3; ++a) {
       ib_force_[i][a] = loads_.force[a][i];
       ib_torque_[i][a] = loads_.torque[a][i];
     }
+}
+
+void Suspension::measure_internal_momentum() {
+  // Velocity after the forcing sweeps (the one the next collision sees) in each sphere's support
+  // box, weighted by phi = clamp(a + 1/2 - |x - c|, 0, 1), a linear volume fraction across the
+  // surface whose integral is the sphere volume to O(dx^2). Parallel over spheres, each summed in
+  // a fixed order: independent of the thread count.
+  const auto n = lattice_->size();
+  const auto& lat = *lattice_;
+  prev_internal_p_.swap(internal_p_);
+  prev_internal_l_.swap(internal_l_);
+  const std::ptrdiff_t count = std::ptrdiff_t(spheres_.size());
+#pragma omp parallel for schedule(dynamic)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    const auto& b = marked_[std::size_t(i)];
+    const Eigen::Vector3d c = spheres_.position[std::size_t(i)];
+    const double a = spheres_.radius[std::size_t(i)];
+    Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
+    for (int z = b[4]; z <= b[5]; ++z)
+      for (int y = b[2]; y <= b[3]; ++y)
+        for (int x = b[0]; x <= b[1]; ++x) {
+          const Eigen::Vector3d r(x - c[0], y - c[1], z - c[2]);
+          const double phi = std::clamp(a + 0.5 - r.norm(), 0.0, 1.0);
+          if (phi == 0.0)
+            continue;
+          const std::size_t idx =
+              lat.index((x % n[0] + n[0]) % n[0], (y % n[1] + n[1]) % n[1], (z % n[2] + n[2]) % n[2]);
+          const Eigen::Vector3d u(lat.velocity(0)[idx], lat.velocity(1)[idx], lat.velocity(2)[idx]);
+          P += phi * u;
+          L += phi * r.cross(u);
+        }
+    internal_p_[std::size_t(i)] = P;
+    internal_l_[std::size_t(i)] = L;
+  }
+  if (!have_internal_) { // first step: no earlier value, no correction
+    prev_internal_p_ = internal_p_;
+    prev_internal_l_ = internal_l_;
+    have_internal_ = true;
+  }
+}
+
+Eigen::Vector3d Suspension::implicit_wall_lubrication(std::size_t i, double mp, double dt) {
+  // Sphere-wall lubrication (paper Eq. 4 in the a_i -> infinity limit): F = -c (u.n) n with
+  // c = 6 pi mu a^2 (1/max(s, s1) - 1/s0) for a gap s <= s0, n the unit normal toward the wall.
+  // Near saturation c dt/m_p is large (about 9 for a = 4 cells at ten Cate's E4 viscosity), where
+  // an explicit update reverses and amplifies the approach velocity: integrate it implicitly,
+  // u.n <- (u.n)/(1 + c dt/m_p), which only ever slows the normal motion. Returns the force.
+  const double a = spheres_.radius[i];
+  const double a_ref = cfg_.lubrication_reference_radius > 0 ? cfg_.lubrication_reference_radius : a;
+  const double s0 = cfg_.lubrication_s0_over_a * a_ref, s1 = cfg_.lubrication_s1_over_a * a_ref;
+  const double mu = fluid_viscosity(); // rho_f = 1
+  Eigen::Vector3d& u = spheres_.velocity[i];
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  for (int ax = 0; ax < 3; ++ax) {
+    if (box_.periodic[ax])
+      continue;
+    for (int side = 0; side < 2; ++side) {
+      const double gap = side == 0 ? spheres_.position[i][ax] - a - box_.lo[ax] : box_.hi[ax] - spheres_.position[i][ax] - a;
+      if (gap > s0)
+        continue;
+      const double c = particles::lubrication_magnitude(mu, std::numeric_limits<double>::infinity(), a, gap, 1.0, s0, s1);
+      const double sign = side == 0 ? -1.0 : 1.0; // component of u toward this wall: sign * u[ax]
+      const double un = sign * u[ax];
+      const double un_new = un / (1.0 + std::abs(c) * dt / mp);
+      force[ax] += sign * mp * (un_new - un) / dt;
+      u[ax] = sign * un_new;
+    }
+  }
+  return force;
 }
 
 void Suspension::particles_substep() {
@@ -242,7 +326,10 @@ void Suspension::particles_substep() {
     const Eigen::Vector3d du_old = u - prev_velocity_[i], dw_old = w - prev_omega_[i];
     prev_velocity_[i] = u;
     prev_omega_[i] = w;
-    if (cfg_.integrator == ParticleIntegrator::SplitDerivative) {
+    if (cfg_.integrator == ParticleIntegrator::InternalMomentum) {
+      u += (dt * force + (internal_p_[i] - prev_internal_p_[i])) / mp;
+      w += (dt * ib_torque_[i] + (internal_l_[i] - prev_internal_l_[i])) / ip;
+    } else if (cfg_.integrator == ParticleIntegrator::SplitDerivative) {
       u += dt * force / mp + (mf / mp) * du_old;
       w += dt * ib_torque_[i] / ip + (1.0 / rho_p) * dw_old;
     } else {
@@ -250,6 +337,8 @@ void Suspension::particles_substep() {
       u += dt * force / (mp - mf);
       w += dt * ib_torque_[i] / (ip * (1.0 - 1.0 / rho_p));
     }
+    if (cfg_.lubrication)
+      lub_force_[i] += implicit_wall_lubrication(i, mp, dt);
     if (!u.allFinite() || !w.allFinite())
       throw NumericalError(fmt::format("sphere {} has a non-finite velocity at step {} (instability)", i, time_));
   }

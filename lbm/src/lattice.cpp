@@ -336,8 +336,10 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
 }
 
 template <class Real>
-void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask) const {
+void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask,
+                                        double force_weight) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
+  const Real extra = Real(force_weight - 0.5);
 #pragma omp parallel for collapse(2) schedule(static)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y) {
@@ -348,9 +350,13 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
         const Macroscopic<Real> m = macroscopic(row + x);
         if (rho)
           rho[row + x] = m.rho;
-        ux[row + x] = m.u[0];
-        uy[row + x] = m.u[1];
-        uz[row + x] = m.u[2];
+        Real u[3] = {m.u[0], m.u[1], m.u[2]};
+        if (cfg_.with_force && extra != Real(0))
+          for (int a = 0; a < 3; ++a)
+            u[a] += extra * force_[a][row + x] / m.rho;
+        ux[row + x] = u[0];
+        uy[row + x] = u[1];
+        uz[row + x] = u[2];
       }
     }
 }

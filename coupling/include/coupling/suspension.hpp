@@ -8,16 +8,21 @@
 //   3. particles  lubrication (paper Eq. 4); velocity update (split derivative, below); motion with
 //                 hard-sphere events inside the step; new pose of the markers
 //
-// Particle velocity update. The IB force is the reaction of the force that drives the fluid to the
-// sphere's motion, inside the sphere too, so it contains -m_f dU/dt of the internal fluid. The
-// explicit split-derivative scheme the paper uses (Feng & Michaelides 2009, Comput. Fluids 38:370)
-// puts the particle's inertia at the new and the internal fluid's at the old time level:
-//   m_p (U^{n+1} - U^n)/dt - m_f (U^n - U^{n-1})/dt = F_ib + F_lub + (m_p - m_f) g,
-//   I_p (W^{n+1} - W^n)/dt - I_f (W^n - W^{n-1})/dt = T_ib,      I_f = (rho_f/rho_p) I_p.
-// Written as U^{n+1} = U^n + dt (F_ib + ...)/m_p + (m_f/m_p)(U^n - U^{n-1}), the lagged term is a
-// geometric series with ratio rho_f/rho_p < 1: stable for every density ratio above one, ten Cate's
-// 1.16 included. The rigid-internal-fluid form (m_p - m_f) dU/dt = F_ib + ... (Uhlmann 2005) divides
-// by m_p - m_f and is offered for comparison only (it is unstable for rho_p/rho_f below ~1.2).
+// Particle velocity update. The IB force F_ib is the reaction of the force that drives the fluid to
+// the sphere's motion, inside the sphere too, so it contains the rate of change of the momentum of
+// the fluid inside the sphere, which a real solid does not have. Three updates are offered:
+// - InternalMomentum (default; Breugem 2012, JCP 231:4469, Eq. 23-24; Kempe & Froehlich 2012): the
+//   internal fluid's momentum is measured on the grid, P = rho_f sum_cells phi u, with phi the
+//   cell's volume fraction inside the hydrodynamic radius, and
+//     m_p (U^{n+1} - U^n)/dt = F_ib + (P^n - P^{n-1})/dt + F_lub + (m_p - m_f) g,
+//     I_p (W^{n+1} - W^n)/dt = T_ib + (L^n - L^{n-1})/dt,   L = rho_f sum phi (x - c) x u.
+//   It adds back exactly the impulse the IB put into the internal fluid, whatever the stiffness of
+//   the forcing, and stays stable down to rho_p/rho_f ~ 0.3 (Breugem).
+// - SplitDerivative (Feng & Michaelides 2009, Comput. Fluids 38:370; the paper's choice) models that
+//   impulse as m_f (U^n - U^{n-1}) of a rigidly co-moving internal fluid:
+//     m_p (U^{n+1} - U^n)/dt - m_f (U^n - U^{n-1})/dt = F_ib + F_lub + (m_p - m_f) g,
+//   a lagged geometric series with ratio rho_f/rho_p < 1. Offered for comparison.
+// - RigidInternalFluid (Uhlmann 2005): (m_p - m_f) dU/dt = F_ib + ...; unstable below ~1.2.
 //
 // Radii: markers sit on the input radius a_g; mass, buoyancy, collisions and lubrication use the
 // hydrodynamic radius a (Ladd 1994; the paper: a = 6 from a_g = 5.52 at nu = 0.003).
@@ -42,7 +47,7 @@
 namespace lbmix::coupling {
 
 enum class SphereMotion { Free, Fixed, Driven };
-enum class ParticleIntegrator { SplitDerivative, RigidInternalFluid };
+enum class ParticleIntegrator { InternalMomentum, SplitDerivative, RigidInternalFluid };
 
 struct SphereInit {
   Eigen::Vector3d position{0.0, 0.0, 0.0};
@@ -70,7 +75,7 @@ struct SuspensionConfig {
   double lubrication_s0_over_a = 0.2;   // paper: s0 = 0.2 a0
   double lubrication_s1_over_a = 2e-4;  // paper: s1 = 2e-4 a0
   double lubrication_reference_radius = 0.0; // a0 (0: the smaller radius of each pair)
-  ParticleIntegrator integrator = ParticleIntegrator::SplitDerivative;
+  ParticleIntegrator integrator = ParticleIntegrator::InternalMomentum;
 };
 
 struct StepReport {
@@ -99,6 +104,8 @@ public:
   const std::vector<Eigen::Vector3d>& ib_force() const { return ib_force_; }
   const std::vector<Eigen::Vector3d>& ib_torque() const { return ib_torque_; }
   const std::vector<Eigen::Vector3d>& lubrication_force() const { return lub_force_; }
+  // Momentum and angular momentum (about the centre) of the fluid inside each sphere.
+  const std::vector<Eigen::Vector3d>& internal_momentum() const { return internal_p_; }
   const StepReport& last_report() const { return report_; }
   std::size_t marker_count() const { return markers_.size(); }
   double fluid_viscosity() const { return lbm::viscosity_from_tau(cfg_.lattice.collision.tau); }
@@ -112,6 +119,8 @@ private:
   void ibm_substep();
   void particles_substep();
   void mark_supports();
+  void measure_internal_momentum();
+  Eigen::Vector3d implicit_wall_lubrication(std::size_t i, double mp, double dt);
 
   SuspensionConfig cfg_;
   std::vector<SphereInit> init_;
@@ -128,6 +137,8 @@ private:
   std::vector<std::array<int, 6>> marked_;   // boxes marked in mask_ (lo, hi per axis), for clearing
   std::vector<Eigen::Vector3d> ib_force_, ib_torque_, lub_force_;
   std::vector<Eigen::Vector3d> prev_velocity_, prev_omega_; // U^{n-1}, W^{n-1}
+  std::vector<Eigen::Vector3d> internal_p_, internal_l_, prev_internal_p_, prev_internal_l_; // P, L
+  bool have_internal_ = false;
   StepReport report_;
   Timers timers_;
   Timers::Id t_fluid_, t_ibm_, t_particles_;

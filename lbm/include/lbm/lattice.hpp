@@ -64,8 +64,11 @@ public:
   void compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz) const {
     compute_macroscopic(rho, ux, uy, uz, {0, 0, 0}, cfg_.size);
   }
-  // The same at the cells whose mask entry (one byte per cell) is non-zero; others untouched.
-  void compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask) const;
+  // The same at the cells whose mask entry (one byte per cell) is non-zero; others untouched. With
+  // force_weight w the velocity is (sum c f + w F)/rho: w = 1/2 is the velocity of the next
+  // collision, w = 1 the velocity after it (its post-collision momentum; Guo adds all of F).
+  void compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask,
+                           double force_weight = 0.5) const;
 
   // Fields. velocity(a): the velocity of the last collision if store_velocity, else whatever
   // compute_macroscopic last wrote there. force(a): the force density used by the next step (if
