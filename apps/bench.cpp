@@ -1,11 +1,14 @@
 // `lbmix bench lbm|ibm|particles`: throughput of each library's kernels. Throughput is reported
 // against what the machine's memory bandwidth allows, measured in the same run (README).
+#include "ibm/benchmark.hpp"
 #include "lbm/benchmark.hpp"
+#include "particles/benchmark.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>
 #include <iostream>
 #include <map>
+#include <omp.h>
 #include <stdexcept>
 
 namespace lbmix::apps {
@@ -17,6 +20,24 @@ struct LbmOptions {
   std::string collision = "trt";
   std::string json;
 };
+struct IbmOptions {
+  ibm::BenchmarkConfig cfg;
+  std::string kernel = "roma3";
+  std::string precision = "double";
+  int threads = 0;
+  std::string json;
+};
+struct ParticleOptions {
+  particles::BenchmarkConfig cfg;
+  std::vector<int> spheres;
+  std::string json;
+};
+void set_threads(int threads) {
+  if (threads < 0)
+    throw std::invalid_argument(fmt::format("--threads = {}; accepted: 0 (default) or more", threads));
+  if (threads > 0)
+    omp_set_num_threads(threads);
+}
 } // namespace
 
 void register_bench(CLI::App& app, Action& action) {
@@ -51,6 +72,64 @@ void register_bench(CLI::App& app, Action& action) {
       const auto figures = lbm::run_benchmark(o.cfg);
       report_figures(fmt::format("lbmix bench lbm: {}^3, {}, {}", o.cfg.size, o.precision, o.collision), figures,
                      o.json, {{"benchmark", "lbm"}, {"precision", o.precision}, {"collision", o.collision}});
+      return 0;
+    };
+  });
+
+  static IbmOptions ibm_opt;
+  auto* ib = bench->add_subcommand("ibm", "Markers per second of interpolation, spreading and one forcing sweep "
+                                          "(spheres of radius 6, markers 0.7 apart, base-case spacing)");
+  ib->add_option("--size", ibm_opt.cfg.n, "Edge of the periodic grid [nodes]")->capture_default_str();
+  ib->add_option("--spheres", ibm_opt.cfg.spheres, "Number of spheres placed at random")->capture_default_str();
+  ib->add_option("--radius", ibm_opt.cfg.radius, "Sphere radius [grid spacings]")->capture_default_str();
+  ib->add_option("--marker-spacing", ibm_opt.cfg.spacing, "Marker spacing [grid spacings]")->capture_default_str();
+  ib->add_option("--kernel", ibm_opt.kernel, "Delta kernel")
+      ->check(CLI::IsMember({"roma3", "peskin4", "cosine4", "linear2"}))
+      ->capture_default_str();
+  ib->add_option("--precision", ibm_opt.precision, "Grid precision")
+      ->check(CLI::IsMember({"double", "float"}))
+      ->capture_default_str();
+  ib->add_option("--repeats", ibm_opt.cfg.repeats, "Timed repetitions (best kept)")->capture_default_str();
+  ib->add_option("--iterations", ibm_opt.cfg.base_case_iterations,
+                 "Forcing sweeps per step in the base-case estimate")
+      ->capture_default_str();
+  ib->add_option("--threads", ibm_opt.threads, "OpenMP threads (0: default)")->capture_default_str();
+  ib->add_option("--json", ibm_opt.json, "Write the figures to this JSON file");
+  ib->callback([&action] {
+    action = [] {
+      auto& o = ibm_opt;
+      set_threads(o.threads);
+      o.cfg.kernel = ibm::parse_kernel(o.kernel);
+      o.cfg.double_precision = o.precision == "double";
+      o.cfg.log = &std::cout;
+      const auto figures = ibm::run_benchmark(o.cfg);
+      report_figures(fmt::format("lbmix bench ibm: {}^3, {} spheres, {}", o.cfg.n, o.cfg.spheres, o.kernel), figures,
+                     o.json, {{"benchmark", "ibm"}, {"kernel", o.kernel}, {"precision", o.precision}});
+      return 0;
+    };
+  });
+
+  static ParticleOptions par_opt;
+  auto* pa = bench->add_subcommand("particles", "Granular gas (e = 1, mu = 0): collisions per second, energy drift, "
+                                                "overlap, cost per step for several sizes");
+  pa->add_option("--spheres", par_opt.spheres, "Sphere counts (default: 1000 3600 10000)");
+  pa->add_option("--steps", par_opt.cfg.steps, "Steps per size")->capture_default_str();
+  pa->add_option("--packing-fraction", par_opt.cfg.packing_fraction, "Solid volume fraction of the gas")
+      ->capture_default_str();
+  pa->add_option("--seed", par_opt.cfg.seed, "Random seed")->capture_default_str();
+  pa->add_option("--json", par_opt.json, "Write the figures to this JSON file");
+  pa->callback([&action] {
+    action = [] {
+      auto& o = par_opt;
+      if (!o.spheres.empty())
+        o.cfg.spheres = o.spheres;
+      for (int n : o.cfg.spheres)
+        if (n < 2 || n > 1000000)
+          throw std::invalid_argument(fmt::format("--spheres {}; accepted: 2 to 1000000", n));
+      o.cfg.log = &std::cout;
+      const auto figures = particles::run_benchmark(o.cfg);
+      report_figures("lbmix bench particles: granular gas, e = 1, mu = 0", figures, o.json,
+                     {{"benchmark", "particles"}});
       return 0;
     };
   });

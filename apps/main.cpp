@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   lbmix::apps::Action action;
   lbmix::apps::register_bench(app, action);
   lbmix::apps::register_calibrate(app, action);
+  lbmix::apps::register_run(app, action);
+  lbmix::apps::register_settle(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,6 +15,8 @@ using Action = std::function<int()>;
 
 void register_bench(CLI::App& app, Action& action);
 void register_calibrate(CLI::App& app, Action& action);
+void register_run(CLI::App& app, Action& action);
+void register_settle(CLI::App& app, Action& action);
 
 // Prints figures as an aligned two-column table and, if json_path is not empty, writes them as a
 // flat JSON object (keys as given) together with `extra` string entries.

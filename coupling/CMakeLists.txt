@@ -13,6 +13,9 @@ lbmix_add_library(coupling
     src/reference.cpp
     src/suspension.cpp
     src/calibration.cpp
+    src/case_config.cpp
+    src/run_output.cpp
+    src/settling.cpp
     src/timers.cpp
     src/units.cpp
     src/version.cpp

@@ -51,5 +51,5 @@ TEST(Config, MemoryPerCell) {
   EXPECT_EQ(Lattice<double>::bytes_per_cell(cfg), 200.0); // 19 + 3 force + 3 velocity doubles
   cfg.store_velocity = false;
   cfg.with_force = false;
-  EXPECT_EQ(Lattice<float>::bytes_per_cell(cfg), 76.0);
+  EXPECT_EQ(Lattice<float>::bytes_per_cell(cfg), 88.0); // 19 populations + 3 velocity floats
 }

@@ -1,0 +1,65 @@
+// `lbmix run CASE.toml`: a box with per-face boundaries (periodic, no-slip or moving walls), a
+// fluid body force, gravity, and free, fixed or driven spheres, all from one checked TOML case
+// (coupling/case_config.hpp; every key in validation/cases/reference.toml). The case is read and
+// checked completely, and the Suspension built, before the output folder is created, so a bad
+// input (exit 2) never touches an earlier result.
+#include "coupling/case_config.hpp"
+#include "coupling/errors.hpp"
+#include "coupling/run_output.hpp"
+#include "subcommands.hpp"
+
+#include <fmt/format.h>
+#include <iostream>
+#include <omp.h>
+
+namespace lbmix::apps {
+
+namespace {
+struct RunOptions {
+  std::string case_file;
+  std::string output;
+  bool overwrite = false;
+  int threads = 0;
+  std::string json;
+  std::vector<std::string> set;
+  bool quiet = false;
+};
+} // namespace
+
+void register_run(CLI::App& app, Action& action) {
+  static RunOptions o;
+  auto* c =
+      app.add_subcommand("run", "Run a case file: box with periodic/wall/moving-wall faces, body force, "
+                                "gravity, free/fixed/driven spheres (lattice units; keys in "
+                                "validation/cases/reference.toml)");
+  c->add_option("case", o.case_file, "Case file (TOML)")->required();
+  c->add_option("--output,-o", o.output, "Output folder (default: out/<case file stem>)");
+  c->add_flag("--overwrite", o.overwrite,
+              "Replace the run's files in an existing non-empty output folder (other files are kept)");
+  c->add_option("--threads", o.threads, "OpenMP threads (0: default)")->capture_default_str();
+  c->add_option("--json", o.json, "Also write the summary figures (summary.json) to this file");
+  c->add_option("--set", o.set,
+                "Override a case key, KEY=VALUE in TOML syntax (e.g. --set run.steps=200); repeatable")
+      ->allow_extra_args(false); // one KEY=VALUE per --set, so the case file is never taken as one
+  c->add_flag("--quiet,-q", o.quiet, "No start-up lines, progress or timer table");
+  c->callback([&action] {
+    action = [] {
+      if (o.threads < 0)
+        throw coupling::InputError(fmt::format("--threads = {}; accepted: >= 0", o.threads));
+      // Everything is read and checked here: InputError (exit 2) before anything is written.
+      const auto cfg = coupling::read_case_file(o.case_file, o.set);
+      if (o.threads > 0)
+        omp_set_num_threads(o.threads);
+      coupling::RunCaseOptions ro;
+      ro.output = o.output.empty() ? std::filesystem::path("out") / std::filesystem::path(o.case_file).stem()
+                                   : std::filesystem::path(o.output);
+      ro.overwrite = o.overwrite;
+      ro.log = o.quiet ? nullptr : &std::cout;
+      ro.json = o.json;
+      coupling::run_case(cfg, ro);
+      return 0;
+    };
+  });
+}
+
+} // namespace lbmix::apps

@@ -1,0 +1,359 @@
+#include "coupling/case_config.hpp"
+
+#include "coupling/config.hpp"
+#include "coupling/errors.hpp"
+
+#include "ibm/kernel.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace lbmix::coupling {
+
+namespace {
+
+constexpr const char* kFaceKeys[6] = {"x_minus", "x_plus", "y_minus", "y_plus", "z_minus", "z_plus"};
+
+// Largest lattice velocity accepted for walls and driven spheres: LB is weakly compressible, and
+// its errors grow with Ma^2 = 3 u^2; 0.3 is Ma ~ 0.5, beyond which results are not to be trusted.
+constexpr double kMaxLatticeSpeed = 0.3;
+
+std::vector<std::pair<std::string, lbm::CollisionKind>> collision_choices() {
+  return {
+      {"bgk", lbm::CollisionKind::BGK}, {"trt", lbm::CollisionKind::TRT}, {"mrt", lbm::CollisionKind::MRT}};
+}
+
+std::vector<std::pair<std::string, ibm::Kernel>> kernel_choices() {
+  std::vector<std::pair<std::string, ibm::Kernel>> out;
+  for (auto k : {ibm::Kernel::Roma3, ibm::Kernel::Peskin4, ibm::Kernel::Cosine4, ibm::Kernel::Linear2})
+    out.emplace_back(std::string(ibm::kernel_name(k)), k);
+  return out;
+}
+
+Eigen::Vector3d vec(const std::array<double, 3>& a) {
+  return {a[0], a[1], a[2]};
+}
+
+void read_domain_and_boundaries(ConfigReader& r, lbm::LatticeConfig& lc) {
+  const lbm::LatticeConfig def{};
+  const std::array<double, 3> def_size{double(def.size[0]), double(def.size[1]), double(def.size[2])};
+  // 4 nodes is the least a wall-bounded axis with a sphere support needs; 4096 keeps idx in range.
+  const auto size = r.get_vec3("domain.size", def_size, 4, 4096, "nodes");
+  bool whole = true;
+  for (int a = 0; a < 3; ++a) {
+    whole = whole && size[a] == std::floor(size[a]);
+    lc.size[a] = int(size[a]);
+  }
+  if (!whole)
+    r.add_error("domain.size",
+                fmt::format("domain.size = [{}, {}, {}]: each entry must be a whole number of nodes "
+                            "in [4, 4096]",
+                            size[0], size[1], size[2]));
+
+  for (int f = 0; f < 6; ++f) {
+    const std::string key = fmt::format("boundaries.{}", kFaceKeys[f]);
+    const auto type = r.get_choice(key, "periodic", {"periodic", "wall"});
+    lc.boundaries.faces[f].type = type == "wall" ? lbm::FaceType::Wall : lbm::FaceType::Periodic;
+    const std::string vkey = key + "_velocity";
+    const bool given = r.has(vkey);
+    const auto v = r.get_vec3(vkey, std::array<double, 3>{0, 0, 0}, -kMaxLatticeSpeed, kMaxLatticeSpeed,
+                              "lattice velocity");
+    lc.boundaries.faces[f].velocity = v;
+    const int normal = f / 2;
+    if (given && type == "periodic" && (v[0] != 0 || v[1] != 0 || v[2] != 0))
+      r.add_error(vkey, fmt::format("{} = [{}, {}, {}] is set but {} is \"periodic\"; a velocity needs "
+                                    "{} = \"wall\"",
+                                    vkey, v[0], v[1], v[2], key, key));
+    else if (v[normal] != 0)
+      r.add_error(vkey, fmt::format("{} has a component {} normal to the wall (along {}); a bounce-back wall "
+                                    "moves in its own plane only: accepted {}[{}] = 0",
+                                    vkey, v[normal], "xyz"[normal], vkey, normal));
+  }
+  for (int a = 0; a < 3; ++a) {
+    const auto lo = lc.boundaries.faces[2 * a].type, hi = lc.boundaries.faces[2 * a + 1].type;
+    // Reported at the face the file sets (so the message carries its line).
+    const std::string lo_key = fmt::format("boundaries.{}", kFaceKeys[2 * a]);
+    if (lo != hi)
+      r.add_error(r.has(lo_key) ? lo_key : fmt::format("boundaries.{}", kFaceKeys[2 * a + 1]),
+                  fmt::format("boundaries.{} = \"{}\" and boundaries.{} = \"{}\": a periodic face must be "
+                              "paired with a periodic face (accepted: both \"periodic\" or both \"wall\")",
+                              kFaceKeys[2 * a], lo == lbm::FaceType::Wall ? "wall" : "periodic",
+                              kFaceKeys[2 * a + 1], hi == lbm::FaceType::Wall ? "wall" : "periodic"));
+  }
+}
+
+void read_fluid(ConfigReader& r, SuspensionConfig& sc) {
+  const lbm::CollisionConfig def{};
+  auto& cc = sc.lattice.collision;
+  const bool has_nu = r.has("fluid.nu"), has_tau = r.has("fluid.tau");
+  if (has_nu && has_tau)
+    r.add_error("fluid.tau", "fluid.nu and fluid.tau are both given; give one (tau = 3 nu + 1/2)");
+  if (has_nu) {
+    const double nu = r.get_double("fluid.nu", {}, 0.0, 10.0, "lattice units");
+    cc.tau = lbm::tau_from_viscosity(nu);
+    if (!(nu > 0.0))
+      r.add_error("fluid.nu", fmt::format("fluid.nu = {} gives tau = {} <= 0.5 (zero or negative viscosity); "
+                                          "accepted: nu in (0, 10]",
+                                          nu, cc.tau));
+  }
+  if (has_tau || !has_nu) {
+    cc.tau = r.get_double("fluid.tau", def.tau, 0.0, 30.0);
+    if (!(cc.tau > 0.5))
+      r.add_error("fluid.tau", fmt::format("fluid.tau = {} <= 0.5 is a zero or negative viscosity "
+                                           "(nu = (tau - 1/2)/3); accepted: tau in (0.5, 30]",
+                                           cc.tau));
+  }
+  cc.kind = r.get_enum("fluid.collision", std::optional(def.kind), collision_choices());
+  cc.magic = r.get_double("fluid.magic", def.magic, 1e-6, 100.0);
+  // MRT rates: closed ranges here, lbm::validate (below) rejects the ends of (0, 2).
+  cc.mrt.s_e = r.get_double("fluid.mrt.s_e", def.mrt.s_e, 0.0, 2.0);
+  cc.mrt.s_eps = r.get_double("fluid.mrt.s_eps", def.mrt.s_eps, 0.0, 2.0);
+  cc.mrt.s_q = r.get_double("fluid.mrt.s_q", def.mrt.s_q, 0.0, 2.0);
+  cc.mrt.s_pi = r.get_double("fluid.mrt.s_pi", def.mrt.s_pi, 0.0, 2.0);
+  cc.mrt.s_m = r.get_double("fluid.mrt.s_m", def.mrt.s_m, 0.0, 2.0);
+  sc.body_force = r.get_vec3("fluid.body_force", sc.body_force, -1.0, 1.0, "lattice force density");
+}
+
+void read_ibm(ConfigReader& r, SuspensionConfig& sc) {
+  const SuspensionConfig def{};
+  sc.kernel = r.get_enum("ibm.kernel", std::optional(def.kernel), kernel_choices());
+  // Suspension accepts (0.05, 2]; below 0.1 the marker count explodes for nothing.
+  sc.marker_spacing = r.get_double("ibm.marker_spacing", def.marker_spacing, 0.1, 2.0, "lattice spacings");
+  sc.forcing_iterations = int(r.get_int("ibm.iterations", def.forcing_iterations, 1, 50));
+  sc.forcing_tolerance = r.get_double("ibm.tolerance", def.forcing_tolerance, 0.0, 1.0, "lattice velocity");
+}
+
+void read_particles(ConfigReader& r, SuspensionConfig& sc) {
+  const SuspensionConfig def{};
+  sc.gravity = vec(r.get_vec3("particles.gravity",
+                              std::array<double, 3>{def.gravity[0], def.gravity[1], def.gravity[2]}, -1.0,
+                              1.0, "lattice acceleration"));
+  sc.collision.restitution = r.get_double("particles.restitution", def.collision.restitution, 0.0, 1.0);
+  sc.collision.friction = r.get_double("particles.friction", def.collision.friction, 0.0, 10.0);
+  sc.lubrication = r.get_bool("particles.lubrication", def.lubrication);
+  sc.lubrication_s0_over_a = r.get_double("particles.s0_over_a", def.lubrication_s0_over_a, 0.0, 1.0);
+  sc.lubrication_s1_over_a = r.get_double("particles.s1_over_a", def.lubrication_s1_over_a, 0.0, 1.0);
+  sc.lubrication_reference_radius = r.get_double(
+      "particles.reference_radius", def.lubrication_reference_radius, 0.0, 1e4, "lattice spacings");
+  if (sc.lubrication && !(sc.lubrication_s1_over_a < sc.lubrication_s0_over_a))
+    r.add_error(
+        "particles.s1_over_a",
+        fmt::format("particles.s1_over_a = {} must be below particles.s0_over_a = {} (the lubrication "
+                    "force acts for gaps in [s1, s0], paper Eq. 4)",
+                    sc.lubrication_s1_over_a, sc.lubrication_s0_over_a));
+  sc.integrator = r.get_enum("particles.integrator", std::optional(def.integrator),
+                             {{"internal_momentum", ParticleIntegrator::InternalMomentum},
+                              {"split_derivative", ParticleIntegrator::SplitDerivative},
+                              {"rigid_internal_fluid", ParticleIntegrator::RigidInternalFluid}});
+}
+
+void read_spheres(ConfigReader& r, CaseConfig& c) {
+  const SphereInit def{};
+  const std::size_t n = r.table_count("spheres");
+  c.spheres.resize(n);
+  const double big = 1e6;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto key = [&](const char* k) { return ConfigReader::element("spheres", i, k); };
+    auto& s = c.spheres[i];
+    s.position = vec(r.get_vec3(key("position"), {}, -big, big, "lattice spacings"));
+    s.radius = r.get_double(key("radius"), def.radius, 0.5, 1000.0, "lattice spacings");
+    s.input_radius = r.get_double(key("input_radius"), def.input_radius, 0.0, 1000.0, "lattice spacings");
+    s.density = r.get_double(key("density"), def.density, 1e-3, 1e4, "rho_p/rho_f");
+    s.motion = r.get_enum(
+        key("motion"), std::optional(def.motion),
+        {{"free", SphereMotion::Free}, {"fixed", SphereMotion::Fixed}, {"driven", SphereMotion::Driven}});
+    const bool has_v = r.has(key("velocity")), has_w = r.has(key("angular_velocity"));
+    s.velocity = vec(r.get_vec3(key("velocity"), std::array<double, 3>{0, 0, 0}, -kMaxLatticeSpeed,
+                                kMaxLatticeSpeed, "lattice velocity"));
+    // |omega| a is the surface speed: a = 1000 at 0.3 is the largest that could make sense.
+    s.angular_velocity = vec(
+        r.get_vec3(key("angular_velocity"), std::array<double, 3>{0, 0, 0}, -0.3, 0.3, "rad per time step"));
+    s.type = int(r.get_int(key("type"), def.type, 0, 1000000));
+
+    if (s.motion == SphereMotion::Fixed &&
+        ((has_v && s.velocity.norm() > 0) || (has_w && s.angular_velocity.norm() > 0)))
+      r.add_error(has_v ? key("velocity") : key("angular_velocity"),
+                  fmt::format("{}: spheres[{}] is \"fixed\" but has a velocity or angular velocity; a fixed "
+                              "sphere does not move (use motion = \"driven\" for a prescribed motion)",
+                              has_v ? key("velocity") : key("angular_velocity"), i));
+    const double surface_speed = s.velocity.norm() + s.angular_velocity.norm() * s.radius;
+    if (s.motion == SphereMotion::Driven && surface_speed > kMaxLatticeSpeed)
+      r.add_error(key("angular_velocity"),
+                  fmt::format("spheres[{}].velocity and .angular_velocity: the driven surface speed |U| + "
+                              "|Omega| a = {:.4g} exceeds {} (lattice Mach number too high); lower them",
+                              i, surface_speed, kMaxLatticeSpeed));
+    if (s.input_radius > s.radius + 2.0)
+      r.add_error(key("input_radius"),
+                  fmt::format("spheres[{}].input_radius = {} is more than 2 spacings above radius = {}; the "
+                              "hydrodynamic radius exceeds the input radius by ~0.5 (see lbmix calibrate)",
+                              i, s.input_radius, s.radius));
+    if (s.motion == SphereMotion::Free) {
+      // The velocity update's stability limit (suspension.hpp): the internal-momentum update
+      // (Breugem 2012) holds down to rho_p/rho_f ~ 0.3; the split derivative is a lagged series
+      // of ratio rho_f/rho_p and the rigid-internal-fluid form divides by m_p - m_f, so both
+      // need rho_p > rho_f.
+      const bool breugem = c.suspension.integrator == ParticleIntegrator::InternalMomentum;
+      const double min_density = breugem ? 0.3 : 1.0;
+      if (!(s.density > min_density))
+        r.add_error(
+            key("density"),
+            fmt::format("spheres[{}].density = {}: a free sphere with particles.integrator = \"{}\" needs "
+                        "density > {} (rho_p/rho_f; the velocity update is unstable below); accepted ({}, "
+                        "1e4]",
+                        i, s.density,
+                        breugem ? "internal_momentum" : "split_derivative or rigid_internal_fluid",
+                        min_density, min_density));
+    }
+  }
+}
+
+void read_run(ConfigReader& r, CaseConfig& c) {
+  const RunControl def{};
+  auto& rc = c.run;
+  const long long big = 1'000'000'000'000LL;
+  rc.steps = r.get_int("run.steps", def.steps, 0, big, "time steps");
+  rc.output_interval =
+      r.get_int("run.output_interval", def.output_interval, 0, big, "time steps (0: start and end only)");
+  rc.slice_interval = r.get_int("run.slice_interval", rc.output_interval, 0, big, "time steps (0: none)");
+  rc.field_interval = r.get_int("run.field_interval", def.field_interval, 0, big, "time steps (0: none)");
+  const auto axis = r.get_choice("run.slice_axis", "y", {"x", "y", "z"});
+  rc.slice_axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
+  const int n = c.suspension.lattice.size[rc.slice_axis];
+  rc.slice_index = int(r.get_int("run.slice_index", n / 2, 0, n - 1, "node index"));
+  rc.sphere_series_max = r.get_int("run.sphere_series_max", def.sphere_series_max, 0, 1'000'000, "spheres");
+  rc.progress_interval_s = r.get_double("run.progress_interval_s", def.progress_interval_s, 0.0, 1e6, "s");
+  rc.max_fluid_speed =
+      r.get_double("run.max_fluid_speed", def.max_fluid_speed, 0.01, 10.0, "lattice velocity");
+}
+
+void read_units(ConfigReader& r, CaseConfig& c) {
+  if (!r.has("units"))
+    return;
+  const double dx = r.get_double("units.dx_m", {}, 1e-12, 1e6, "m");
+  const double dt = r.get_double("units.dt_s", {}, 1e-15, 1e6, "s");
+  const double rho = r.get_double("units.rho_kg_m3", {}, 1e-6, 1e6, "kg/m^3");
+  if (!r.problems().empty())
+    return;
+  const double nu_si = lbm::viscosity_from_tau(c.suspension.lattice.collision.tau) * dx * dx / dt;
+  try {
+    c.units.emplace(dx, dt, rho, nu_si);
+  } catch (const InputError& e) {
+    r.add_error("units", fmt::format("units: {}", e.what()));
+  }
+}
+
+} // namespace
+
+std::string_view face_key(int face) {
+  if (face < 0 || face > 5)
+    throw std::out_of_range("face_key: face must be 0..5");
+  return kFaceKeys[face];
+}
+
+std::vector<CaseProblem> sphere_overlaps(const lbm::LatticeConfig& lattice,
+                                         const std::vector<SphereInit>& spheres) {
+  std::vector<CaseProblem> out;
+  const auto& n = lattice.size;
+  for (std::size_t i = 0; i < spheres.size(); ++i) {
+    const auto& s = spheres[i];
+    for (int a = 0; a < 3; ++a) {
+      const double lo = -0.5, hi = n[a] - 0.5;
+      if (lattice.boundaries.periodic(a)) {
+        // Suspension's rule: the sphere (and its IB support) must not touch its own image.
+        if (2 * s.radius + 2 >= n[a])
+          out.push_back(
+              {fmt::format("spheres[{}].radius", i),
+               fmt::format("spheres[{}].radius = {}: the sphere does not fit the periodic length {} along "
+                           "{}; accepted: 2 radius + 2 < {}",
+                           i, s.radius, n[a], "xyz"[a], n[a])});
+        continue;
+      }
+      if (s.position[a] - s.radius < lo || s.position[a] + s.radius > hi)
+        out.push_back(
+            {fmt::format("spheres[{}].position", i),
+             fmt::format("spheres[{}] (centre [{}, {}, {}], radius {}) overlaps the {} walls at {} and "
+                         "{}; accepted centre range along {}: [{}, {}]",
+                         i, s.position[0], s.position[1], s.position[2], s.radius, "xyz"[a], lo, hi, "xyz"[a],
+                         lo + s.radius, hi - s.radius)});
+    }
+  }
+  for (std::size_t i = 0; i < spheres.size(); ++i)
+    for (std::size_t j = i + 1; j < spheres.size(); ++j) {
+      Eigen::Vector3d d = spheres[j].position - spheres[i].position;
+      for (int a = 0; a < 3; ++a)
+        if (lattice.boundaries.periodic(a))
+          d[a] -= n[a] * std::round(d[a] / n[a]);
+      const double gap = d.norm() - spheres[i].radius - spheres[j].radius;
+      if (gap < 0.0)
+        out.push_back(
+            {fmt::format("spheres[{}].position", j),
+             fmt::format("spheres[{}] and spheres[{}] overlap (surface gap {:.4g} lattice spacings; "
+                         "accepted: gap >= 0)",
+                         i, j, gap)});
+    }
+  return out;
+}
+
+CaseConfig read_case(ConfigReader& r) {
+  CaseConfig c;
+  c.source = r.source_name();
+  read_domain_and_boundaries(r, c.suspension.lattice);
+  read_fluid(r, c.suspension);
+  read_ibm(r, c.suspension);
+  read_particles(r, c.suspension);
+  read_spheres(r, c);
+  read_run(r, c);
+  read_units(r, c);
+
+  // Whole-case checks, on values that read cleanly (a wrong value was replaced by its default).
+  try {
+    lbm::validate(c.suspension.lattice);
+  } catch (const std::invalid_argument& e) {
+    // tau and face pairing are reported above with their keys; this catches the rest (MRT rates).
+    if (r.problems().empty())
+      r.add_error("fluid", fmt::format("fluid: {}", e.what()));
+  }
+  for (const auto& p : sphere_overlaps(c.suspension.lattice, c.spheres))
+    r.add_error(p.key, p.message);
+  // A driven sphere moves with its prescribed velocity through everything (it has infinite mass
+  // for the event scheme): it must not reach a wall within the run.
+  for (std::size_t i = 0; i < c.spheres.size(); ++i) {
+    const auto& s = c.spheres[i];
+    if (s.motion != SphereMotion::Driven)
+      continue;
+    for (int a = 0; a < 3; ++a) {
+      if (c.suspension.lattice.boundaries.periodic(a) || s.velocity[a] == 0.0)
+        continue;
+      const double end = s.position[a] + s.velocity[a] * double(c.run.steps);
+      const double lo = -0.5 + s.radius, hi = c.suspension.lattice.size[a] - 0.5 - s.radius;
+      if (end < lo || end > hi)
+        r.add_error(
+            ConfigReader::element("spheres", i, "velocity"),
+            fmt::format("spheres[{}].velocity: the driven sphere would reach the {} wall within "
+                        "run.steps = {} (centre {} at the end; accepted [{}, {}]); lower the velocity or "
+                        "the steps",
+                        i, "xyz"[a], c.run.steps, end, lo, hi));
+    }
+  }
+  r.finish();
+  c.resolved_toml = r.resolved_toml();
+  return c;
+}
+
+CaseConfig read_case_file(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  auto r = ConfigReader::from_file(file);
+  for (const auto& o : overrides)
+    r.set_override(o);
+  return read_case(r);
+}
+
+CaseConfig read_case_string(std::string_view text, std::string source_name,
+                            const std::vector<std::string>& overrides) {
+  auto r = ConfigReader::from_string(text, std::move(source_name));
+  for (const auto& o : overrides)
+    r.set_override(o);
+  return read_case(r);
+}
+
+} // namespace lbmix::coupling

@@ -1,0 +1,71 @@
+# Validation cases and their CTest labels (style.md #7):
+#   validation-quick: coarse versions that run in CI (a few minutes on 2 cores together);
+#   validation-full:  the resolutions of the issues and of the README table (not in CI; run with
+#                     ctest --test-dir build -L validation-full).
+# Each case writes its figures to JSON; check_json.py compares them with bounds whose reasons are
+# given beside them.
+find_program(LBMIX_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT LBMIX_PYTHON)
+  find_program(LBMIX_PYTHON NAMES python3)
+endif()
+set(VAL_OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
+file(MAKE_DIRECTORY ${VAL_OUT})
+
+if("lbm" IN_LIST LBMIX_LIBRARIES)
+  add_executable(lbm_stability lbm/stability.cpp)
+  target_link_libraries(lbm_stability PRIVATE lbmix::lbm lbmix_options)
+  # The default operator at the tank's viscosity: 64^3, U0 = 0.1, Re = U0 N/nu = 2133, 20 000 steps.
+  add_test(NAME lbm_stability_full COMMAND lbm_stability --size 64 --steps 20000 --collision trt)
+  set_tests_properties(lbm_stability_full PROPERTIES LABELS validation-full)
+  # Coarse: 32^3 at the same viscosity and velocity (Re 1067), 4000 steps.
+  add_test(NAME lbm_stability_quick COMMAND lbm_stability --size 32 --steps 4000 --collision trt)
+  set_tests_properties(lbm_stability_quick PROPERTIES LABELS validation-quick)
+endif()
+
+if(TARGET lbmix AND LBMIX_PYTHON)
+  set(CHECK ${LBMIX_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_json.py)
+  # A case = run lbmix writing JSON, then check the figures (a fixture pair so the check sees the run).
+  function(lbmix_validation name label)
+    cmake_parse_arguments(V "" "" "RUN;CHECK" ${ARGN})
+    add_test(NAME ${name}_run COMMAND $<TARGET_FILE:lbmix> ${V_RUN} --json ${VAL_OUT}/${name}.json)
+    add_test(NAME ${name} COMMAND ${CHECK} ${VAL_OUT}/${name}.json ${V_CHECK})
+    set_tests_properties(${name}_run PROPERTIES LABELS ${label} FIXTURES_SETUP ${name}_fx)
+    set_tests_properties(${name} PROPERTIES LABELS ${label} FIXTURES_REQUIRED ${name}_fx)
+  endfunction()
+
+  # --- quick (CI) -------------------------------------------------------------------------------
+  # Calibration at a = 4, nu = 0.05 (short viscous time): the calibrated radius must hit the target
+  # and the drag in boxes 3A and 5A must follow Sangani-Acrivos within 3 %: at 4 cells per radius
+  # the IB surface is resolved by a few cells only, so the cross-box consistency of one a_g is
+  # looser than the 2 % the full case (a = 6) must meet.
+  lbmix_validation(calibrate_quick validation-quick
+    RUN calibrate --radius 4 --nu 0.05
+    CHECK "hydrodynamic_radius >= 3.99" "hydrodynamic_radius <= 4.01" "sa_drag_rel_error_max <= 0.03")
+  # ten Cate E1 and E4 at d = 8 cells (half the default resolution). Measured errors at this
+  # resolution are 0.2 % (E1) and 1.7 % (E4); the bound 5 % leaves room for the resolution
+  # dependence of the uncalibrated radius offset while still failing for any physics error (a
+  # missing buoyancy, lubrication or internal-fluid term changes u_max by 15 % or more). The sphere
+  # must end on the floor without overlap (min_gap >= 0) and without rebound (< 2 % of u_max).
+  lbmix_validation(settle_E1_quick validation-quick
+    RUN settle --case E1 --diameter-cells 8
+    CHECK "u_max_rel_error <= 0.05" "min_gap_m >= 0" "max_rebound_m_s <= 0.0007" "final_gap_m <= 0.001")
+  lbmix_validation(settle_E4_quick validation-quick
+    RUN settle --case E4 --diameter-cells 8
+    CHECK "u_max_rel_error <= 0.05" "min_gap_m >= 0" "max_rebound_m_s <= 0.0024" "final_gap_m <= 0.001")
+
+  # --- full (not in CI) ---------------------------------------------------------------------------
+  # The paper's calibrations (a = 6 and 7 at nu = 0.003); drag check within 2 % (issue 5).
+  lbmix_validation(calibrate_a6 validation-full
+    RUN calibrate --radius 6 --nu 0.003
+    CHECK "sa_drag_rel_error_max <= 0.02")
+  lbmix_validation(calibrate_a7 validation-full
+    RUN calibrate --radius 7 --nu 0.003
+    CHECK "sa_drag_rel_error_max <= 0.02")
+  # ten Cate E1-E4 at the default resolution: u_max within 3 % of Table 2 (issue 5; waLBerla
+  # accepts 10 %).
+  foreach(c E1 E2 E3 E4)
+    lbmix_validation(settle_${c} validation-full
+      RUN settle --case ${c}
+      CHECK "u_max_rel_error <= 0.03" "min_gap_m >= 0")
+  endforeach()
+endif()
