@@ -130,13 +130,13 @@ TEST(Poiseuille, TrtMagicPutsWallExactlyHalfway) {
   }
 }
 
-// MRT with its odd rates from the magic parameter (the default) removes the O(1) wall slip of the
+// MRT with its odd rates from the magic parameter (s_q = s_m = 0) removes the O(1) wall slip of the
 // fixed-rate MRT (1.7e-2 at N = 8 above); what remains comes from the even ghost moments
 // (e, eps, pi) relaxing at their own rates, which TRT ties to the shear rate. Measured 2.4e-6 at
 // tau = 0.55 and 4e-8 at 0.9; the bound 1e-5 is 1000 times below the fixed-rate error.
 TEST(Poiseuille, MrtMagicOddRatesNearlyHalfway) {
   for (double tau : {0.55, 0.9}) {
-    const double err = poiseuille_error(8, CollisionKind::MRT, tau);
+    const double err = poiseuille_error(8, CollisionKind::MRT, tau, 3.0 / 16.0, 0.0, 0.0);
     std::printf("MRT odd rates magic tau=%.2f N=8 Poiseuille L2 error %.3e\n", tau, err);
     EXPECT_LT(err, 1e-5) << "tau " << tau;
   }

@@ -16,17 +16,18 @@ std::string_view to_string(CollisionKind k);
 CollisionKind collision_from_string(std::string_view name);
 
 // Relaxation rates of the non-hydrodynamic MRT moments (d'Humieres et al. 2002; the shear rate
-// always follows from tau). The even ones (s_e, s_eps, s_pi) default to that paper's values; s_e
-// sets the bulk viscosity nu_b = (2/9)(1/s_e - 1/2). The odd ones default to the TRT magic rate.
+// always follows from tau), defaults from that paper; s_e sets the bulk viscosity
+// nu_b = (2/9)(1/s_e - 1/2).
 struct MrtRates {
   double s_e = 1.19;       // energy (bulk viscosity)
   double s_eps = 1.4;      // energy square
-  double s_q = 0.0;        // energy flux; 0 means: from the magic parameter, as TRT's odd rate
-                           // (Lambda = (1/s_nu - 1/2)(1/s_q - 1/2)). With all odd rates magic,
-                           // bounce-back walls sit exactly half-way (Ginzburg & d'Humieres 2003);
-                           // d'Humieres et al. (2002) used s_q = 1.2, s_m = 1.98.
+  double s_q = 1.2;        // energy flux
   double s_pi = 1.4;       // fourth-order "pi" moments
-  double s_m = 0.0;        // third-order "m" moments; 0 means: from the magic parameter, like s_q
+  double s_m = 1.98;       // third-order "m" moments
+  // s_q = 0 or s_m = 0 selects the TRT magic rate for that moment (Lambda = (1/s_nu - 1/2)(1/s - 1/2)).
+  // With both magic, bounce-back walls sit (almost) exactly half-way (Ginzburg & d'Humieres 2003),
+  // but as tau -> 1/2 that rate tends to zero: at nu = 0.003 the 64^3 Taylor-Green test blew up at
+  // step 1050 with magic odd rates and ran stably with d'Humieres' 1.2 and 1.98, hence the defaults.
 };
 
 struct CollisionConfig {
