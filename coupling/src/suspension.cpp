@@ -248,7 +248,7 @@ void Suspension::measure_internal_momentum() {
   prev_internal_p_.swap(internal_p_);
   prev_internal_l_.swap(internal_l_);
   const std::ptrdiff_t count = std::ptrdiff_t(spheres_.size());
-#pragma omp parallel for schedule(dynamic)
+#pragma omp parallel for schedule(dynamic) if (count > 16)
   for (std::ptrdiff_t i = 0; i < count; ++i) {
     const auto& b = marked_[std::size_t(i)];
     const Eigen::Vector3d c = spheres_.position[std::size_t(i)];

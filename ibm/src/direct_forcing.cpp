@@ -15,7 +15,7 @@ NoSlipError no_slip_error(const MarkerSet& m) {
   std::array<double, blocks> sum{};
   std::array<double, blocks> big{};
   const auto count = static_cast<std::ptrdiff_t>(m.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (count > parallel_min_markers)
   for (std::ptrdiff_t b = 0; b < blocks; ++b) {
     const std::ptrdiff_t first = count * b / blocks, last = count * (b + 1) / blocks;
     double s = 0.0, mx = 0.0;
@@ -48,7 +48,7 @@ ForcingReport forcing_k(const GridView<Real>& g, const SpreadPlan& plan, MarkerS
                         const ForcingConfig& cfg) {
   const auto count = static_cast<std::ptrdiff_t>(m.size());
   const double inv_response = 1.0 / cfg.response;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (count > parallel_min_markers)
   for (std::ptrdiff_t l = 0; l < count; ++l)
     for (int d = 0; d < 3; ++d)
       m.force[d][l] = 0.0;
@@ -68,7 +68,7 @@ ForcingReport forcing_k(const GridView<Real>& g, const SpreadPlan& plan, MarkerS
     report.history.push_back(no_slip_error(m));
     if (it == cfg.max_iterations || report.history.back().max < cfg.tolerance)
       break;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (count > parallel_min_markers)
     for (std::ptrdiff_t l = 0; l < count; ++l) {
       const Vec3 dF = increment(static_cast<std::uint32_t>(l));
       for (int d = 0; d < 3; ++d)

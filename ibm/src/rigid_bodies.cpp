@@ -66,7 +66,7 @@ void pose_markers(const RigidBodies& bodies, MarkerSet& m) {
   if (m.size() != total)
     m.resize(total);
   const auto nb = static_cast<std::ptrdiff_t>(bodies.size());
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(dynamic, 16) if (std::ptrdiff_t(m.size()) > parallel_min_markers)
   for (std::ptrdiff_t b = 0; b < nb; ++b) {
     const MarkerTemplate& t = bodies.templates[bodies.template_id[b]];
     const Mat3& R = bodies.rotation[b];
@@ -100,7 +100,7 @@ void body_loads(const RigidBodies& bodies, const MarkerSet& m, double spacing, B
     out.torque[d].assign(n, 0.0);
   }
   const auto nb = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(dynamic, 16)
+#pragma omp parallel for schedule(dynamic, 16) if (std::ptrdiff_t(m.size()) > parallel_min_markers)
   for (std::ptrdiff_t b = 0; b < nb; ++b) {
     const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
     const std::size_t first = bodies.marker_begin[b], last = first + bodies.marker_count(b);

@@ -33,7 +33,7 @@ void SpreadPlan::build(const std::array<int, 3>& n, const std::array<bool, 3>& p
   key_.resize(count);
   const auto cnt = static_cast<std::ptrdiff_t>(count);
   const std::array<int, 3> nb = nb_;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (cnt > parallel_min_markers)
   for (std::ptrdiff_t l = 0; l < cnt; ++l) {
     std::array<int, 3> b{};
     for (int d = 0; d < 3; ++d) {

@@ -34,7 +34,7 @@ void interpolate_k(const GridView<Real>& g, MarkerSet& m) {
   const Real* uy = g.u[1];
   const Real* uz = g.u[2];
   const auto count = static_cast<std::ptrdiff_t>(m.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (count > parallel_min_markers)
   for (std::ptrdiff_t l = 0; l < count; ++l) {
     const Stencil3<K> s = stencil_of<K>(g, inv_h, m.position[0][l], m.position[1][l], m.position[2][l]);
     double ax = 0.0, ay = 0.0, az = 0.0;
@@ -75,7 +75,7 @@ void spread_k(const GridView<Real>& g, const SpreadPlan& plan, const MarkerSet& 
   Real* uy = g.u[1];
   Real* uz = g.u[2];
   const bool correct = velocity_scale != 0.0;
-#pragma omp parallel
+#pragma omp parallel if (static_cast<std::ptrdiff_t>(m.size()) > parallel_min_markers)
   for (int c = 0; c < SpreadPlan::num_colours; ++c) {
     const auto bricks = plan.bricks_of_colour(c);
     const auto nb = static_cast<std::ptrdiff_t>(bricks.size());

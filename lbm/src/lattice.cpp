@@ -232,7 +232,8 @@ void Lattice<Real>::run_step() {
   Real* uy = StoreU ? velocity_[1].data() : nullptr;
   Real* uz = StoreU ? velocity_[2].data() : nullptr;
 
-#pragma omp parallel for collapse(2) schedule(static)
+  // Small lattices run on one thread: the region's start and barrier cost more than the work.
+#pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y) {
       const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
@@ -340,7 +341,7 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
                                         double force_weight) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
   const Real extra = Real(force_weight - 0.5);
-#pragma omp parallel for collapse(2) schedule(static)
+#pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y) {
       const std::size_t row = index(0, y, z);

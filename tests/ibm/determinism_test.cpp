@@ -47,6 +47,8 @@ Outcome<Real> run(int threads, std::array<bool, 3> periodic, Kernel k) {
     bodies.centre[1][4] = -2.0;
   MarkerSet m;
   pose_markers(bodies, m);
+  // Enough markers that the loops really run in parallel (they go serial below the threshold).
+  EXPECT_GT(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
   SpreadPlan plan;
   plan.build(n, periodic, 1.0, k, m, 8);
   ForcingConfig cfg;

@@ -57,10 +57,10 @@ TEST(Conservation, MomentumGainEqualsForceInPeriodicBox) {
 }
 
 // The same steps with 1 and 2 threads give bitwise the same populations (each cell's update is
-// independent of the schedule).
+// independent of the schedule). 36 000 cells: above the size below which a step runs serially.
 TEST(Conservation, ThreadCountDoesNotChangeResult) {
   LatticeConfig cfg;
-  cfg.size = {12, 10, 8};
+  cfg.size = {40, 30, 30};
   cfg.boundaries.faces[YMinus].type = cfg.boundaries.faces[YPlus].type = FaceType::Wall;
   cfg.boundaries.faces[YPlus].velocity = {0.03, 0.0, 0.0};
   cfg.collision.kind = CollisionKind::MRT;

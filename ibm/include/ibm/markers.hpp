@@ -17,6 +17,12 @@
 
 namespace lbmix::ibm {
 
+// Below this many markers the IB loops run on one thread: an OpenMP region costs tens of
+// microseconds (more on virtual machines, where a descheduled thread stalls every barrier), which
+// exceeds the work of a few thousand markers. Results do not depend on it (the loops are
+// deterministic for any thread count).
+inline constexpr std::ptrdiff_t parallel_min_markers = 4096;
+
 struct MarkerSet {
   std::array<std::vector<double>, 3> position; // X_l, unwrapped (may lie outside a periodic box)
   std::array<std::vector<double>, 3> u_target; // surface velocity U_l the fluid is driven to
