@@ -3,7 +3,9 @@
 #include "lbm/lattice.hpp"
 #include "lbm/memory_bandwidth.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <fmt/format.h>
 #include <omp.h>
@@ -15,7 +17,8 @@ namespace lbmix::lbm {
 namespace {
 
 struct Measured {
-  double mlups;
+  double mlups;      // best block
+  double mlups_mean; // all blocks
   double seconds;
   double bytes_per_cell_storage;
 };
@@ -43,13 +46,24 @@ Measured time_lattice(const BenchmarkConfig& cfg) {
     lat.fill_force({1e-6, 0.0, 0.0});
   for (int s = 0; s < 2; ++s) // warm-up: one A/B pair
     lat.step();
+  // Timed in blocks of even length; the best block is reported, as STREAM reports its best
+  // repetition, so that both sides of the roofline ratio are measured the same way on a shared,
+  // noisy machine. The mean over all blocks is reported too.
   const int steps = cfg.steps + (cfg.steps % 2);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int s = 0; s < steps; ++s)
-    lat.step();
-  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const int blocks = std::max(1, std::min(5, steps / 2));
+  const int per_block = std::max(2, (steps / blocks) & ~1);
+  double sec = 0.0, best = std::numeric_limits<double>::infinity();
+  for (int b = 0; b < blocks; ++b) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int s = 0; s < per_block; ++s)
+      lat.step();
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sec += dt;
+    best = std::min(best, dt);
+  }
   const double cells = double(lat.cells());
-  return {cells * steps / sec * 1e-6, sec, Lattice<Real>::bytes_per_cell(lc)};
+  return {cells * per_block / best * 1e-6, cells * per_block * blocks / sec * 1e-6, sec,
+          Lattice<Real>::bytes_per_cell(lc)};
 }
 
 Measured time_precision(const BenchmarkConfig& cfg, bool use_float) {
@@ -107,10 +121,11 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
     if (do_double) {
       log(fmt::format("  lattice {}^3 double {} ...", cfg.size, to_string(cfg.collision)));
       const Measured m = time_precision(cfg, false);
-      log(fmt::format("  {:.1f} MLUPS ({:.2f} s)", m.mlups, m.seconds));
+      log(fmt::format("  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s)", m.mlups, m.mlups_mean, m.seconds));
       first = m.mlups;
       if (t == threads) {
         mlups_d_full = m.mlups;
+        out.emplace_back("mlups_mean_double", m.mlups_mean);
         out.emplace_back("bytes_per_cell_double", m.bytes_per_cell_storage);
       } else {
         out.emplace_back("mlups_double" + suffix, m.mlups);
@@ -119,11 +134,12 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
     if (do_float && (t == threads || !do_double)) {
       log(fmt::format("  lattice {}^3 float {} ...", cfg.size, to_string(cfg.collision)));
       const Measured m = time_precision(cfg, true);
-      log(fmt::format("  {:.1f} MLUPS ({:.2f} s)", m.mlups, m.seconds));
+      log(fmt::format("  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s)", m.mlups, m.mlups_mean, m.seconds));
       if (!do_double)
         first = m.mlups;
       if (t == threads) {
         mlups_f_full = m.mlups;
+        out.emplace_back("mlups_mean_float", m.mlups_mean);
         out.emplace_back("bytes_per_cell_float", m.bytes_per_cell_storage);
       } else {
         out.emplace_back("mlups_float" + suffix, m.mlups);

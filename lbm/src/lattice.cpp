@@ -233,7 +233,8 @@ void Lattice<Real>::run_step() {
   Real* uz = StoreU ? velocity_[2].data() : nullptr;
 
   // Small lattices run on one thread: the region's start and barrier cost more than the work.
-#pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
+  const bool parallel = n_ > 32768;
+#pragma omp parallel for collapse(2) schedule(static) if (parallel)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y) {
       const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
