@@ -289,9 +289,18 @@ void Lattice<Real>::populations(std::size_t idx, Real (&f)[Q]) const {
     return;
   }
   // After an even (local) step the populations about to stream into this cell sit where the
-  // odd step would read them.
-  const Geometry geo = make_geometry<Real>(cfg_, stride_);
+  // odd step would read them: slot opposite(i) of the neighbour at -c_i. Interior cells take
+  // that directly; cells on a face go through the boundary rules.
   const int x = int(idx % nx_), y = int((idx / nx_) % ny_), z = int(idx / (nx_ * ny_));
+  if (x > 0 && y > 0 && z > 0 && std::size_t(x) + 1 < nx_ && std::size_t(y) + 1 < ny_ && std::size_t(z) + 1 < nz_) {
+    for (int i = 0; i < Q; ++i) {
+      const std::ptrdiff_t off =
+          d3q19::c[i][0] + std::ptrdiff_t(nx_) * (d3q19::c[i][1] + std::ptrdiff_t(ny_) * d3q19::c[i][2]);
+      f[i] = f_[std::size_t(std::ptrdiff_t(d3q19::opposite[i] * stride_ + idx) - off)];
+    }
+    return;
+  }
+  const Geometry geo = make_geometry<Real>(cfg_, stride_);
   const int p[3] = {x, y, z};
   for (int i = 0; i < Q; ++i) {
     const Link r = geo.read(p, i);
