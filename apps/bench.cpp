@@ -64,6 +64,7 @@ void register_bench(CLI::App& app, Action& action) {
   lb->callback([&action] {
     action = [] {
       auto& o = lbm_opt;
+      check_json_path(o.json);
       o.cfg.collision = lbm::collision_from_string(o.collision);
       o.cfg.precision = o.precision == "float"  ? lbm::BenchPrecision::Float
                         : o.precision == "both" ? lbm::BenchPrecision::Both
@@ -98,6 +99,7 @@ void register_bench(CLI::App& app, Action& action) {
   ib->callback([&action] {
     action = [] {
       auto& o = ibm_opt;
+      check_json_path(o.json);
       set_threads(o.threads);
       o.cfg.kernel = ibm::parse_kernel(o.kernel);
       o.cfg.double_precision = o.precision == "double";
@@ -121,6 +123,7 @@ void register_bench(CLI::App& app, Action& action) {
   pa->callback([&action] {
     action = [] {
       auto& o = par_opt;
+      check_json_path(o.json);
       if (!o.spheres.empty())
         o.cfg.spheres = o.spheres;
       for (int n : o.cfg.spheres)

@@ -52,6 +52,7 @@ void register_calibrate(CLI::App& app, Action& action) {
   c->add_option("--json", o.json, "Write the figures to this JSON file");
   c->callback([&action] {
     action = [] {
+      check_json_path(o.json);
       if (o.threads < 0)
         throw coupling::InputError(fmt::format("--threads = {}; accepted: >= 0", o.threads));
       if (o.threads > 0)

@@ -1,10 +1,27 @@
+#include "coupling/errors.hpp"
 #include "coupling/flat_json.hpp"
 #include "subcommands.hpp"
 
 #include <algorithm>
+#include <filesystem>
+#include <unistd.h>
 #include <fmt/format.h>
 
 namespace lbmix::apps {
+
+void check_json_path(const std::string& path) {
+  if (path.empty())
+    return;
+  namespace fs = std::filesystem;
+  const fs::path parent = fs::absolute(fs::path(path)).parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(parent, ec))
+    throw coupling::InputError(fmt::format("--json {}: folder '{}' does not exist", path, parent.string()));
+  if (fs::is_directory(fs::path(path), ec))
+    throw coupling::InputError(fmt::format("--json {}: is a folder; accepted: a file path", path));
+  if (access(parent.c_str(), W_OK) != 0)
+    throw coupling::InputError(fmt::format("--json {}: folder '{}' is not writable", path, parent.string()));
+}
 
 void report_figures(const std::string& title, const std::vector<std::pair<std::string, double>>& figures,
                     const std::string& json_path, const std::vector<std::pair<std::string, std::string>>& extra) {

@@ -44,6 +44,7 @@ void register_run(CLI::App& app, Action& action) {
   c->add_flag("--quiet,-q", o.quiet, "No start-up lines, progress or timer table");
   c->callback([&action] {
     action = [] {
+      check_json_path(o.json);
       if (o.threads < 0)
         throw coupling::InputError(fmt::format("--threads = {}; accepted: >= 0", o.threads));
       // Everything is read and checked here: InputError (exit 2) before anything is written.

@@ -18,6 +18,11 @@ void register_calibrate(CLI::App& app, Action& action);
 void register_run(CLI::App& app, Action& action);
 void register_settle(CLI::App& app, Action& action);
 
+// Checks before a run that `path` (if not empty) can be written: its folder exists and is
+// writable. Throws coupling::InputError naming the option and the path otherwise (exit 2), so that
+// a long run is not lost to a typo in --json.
+void check_json_path(const std::string& path);
+
 // Prints figures as an aligned two-column table and, if json_path is not empty, writes them as a
 // flat JSON object (keys as given) together with `extra` string entries.
 void report_figures(const std::string& title, const std::vector<std::pair<std::string, double>>& figures,

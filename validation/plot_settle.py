@@ -24,6 +24,17 @@ def read_csv(name):
         return list(csv.DictReader(line for line in f if not line.startswith("#")))
 
 
+def interp(xs, ys, x):
+    """Linear interpolation in a sorted series (clamped at the ends)."""
+    if x <= xs[0]:
+        return ys[0]
+    for k in range(1, len(xs)):
+        if xs[k] >= x:
+            w = (x - xs[k - 1]) / (xs[k] - xs[k - 1])
+            return ys[k - 1] + w * (ys[k] - ys[k - 1])
+    return ys[-1]
+
+
 def main(argv):
     if len(argv) < 3:
         print(__doc__)
@@ -46,6 +57,11 @@ def main(argv):
         tg = [(float(p["t_s"]), float(p["gap_over_d"])) for p in exp if p["gap_over_d"]]
         if tu:
             ax_u.plot(*zip(*tu), "o", color=col, mfc="none", label=f"{c} experiment (digitised)")
+            # Deviation of the simulated u at the digitised times (linear interpolation).
+            for t, u_exp in tu:
+                u_sim = interp(r["t_s"], r["u_m_s"], t)
+                print(f"{c} t = {t:5.2f} s  u_exp = {u_exp:.4f}  u_sim = {u_sim:.4f}  "
+                      f"deviation {100 * (u_sim / u_exp - 1):+6.1f} %")
         if tg:
             ax_g.plot(*zip(*tg), "o", color=col, mfc="none", label=f"{c} experiment (digitised)")
     ax_u.set_xlabel("t [s]")
