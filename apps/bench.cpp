@@ -32,21 +32,17 @@ struct ParticleOptions {
   std::vector<int> spheres;
   std::string json;
 };
-void set_threads(int threads) {
-  if (threads < 0)
-    throw std::invalid_argument(fmt::format("--threads = {}; accepted: 0 (default) or more", threads));
-  if (threads > 0)
-    omp_set_num_threads(threads);
-}
 } // namespace
 
 void register_bench(CLI::App& app, Action& action) {
-  auto* bench = app.add_subcommand("bench", "Benchmarks of the fluid, immersed-boundary and particle kernels");
+  auto* bench =
+      app.add_subcommand("bench", "Benchmarks of the fluid, immersed-boundary and particle kernels");
   bench->require_subcommand(1);
 
   static LbmOptions lbm_opt;
-  auto* lb = bench->add_subcommand("lbm", "Lattice updates per second of a periodic D3Q19 box vs. the measured "
-                                          "memory bandwidth (roofline)");
+  auto* lb =
+      bench->add_subcommand("lbm", "Lattice updates per second of a periodic D3Q19 box vs. the measured "
+                                   "memory bandwidth (roofline)");
   lb->add_option("--size", lbm_opt.cfg.size, "Edge of the cubic box [cells]")->capture_default_str();
   lb->add_option("--steps", lbm_opt.cfg.steps, "Timed steps (rounded up to even)")->capture_default_str();
   lb->add_option("--precision", lbm_opt.precision, "Floating-point precision")
@@ -71,19 +67,23 @@ void register_bench(CLI::App& app, Action& action) {
                                                 : lbm::BenchPrecision::Double;
       o.cfg.log = &std::cout;
       const auto figures = lbm::run_benchmark(o.cfg);
-      report_figures(fmt::format("lbmix bench lbm: {}^3, {}, {}", o.cfg.size, o.precision, o.collision), figures,
-                     o.json, {{"benchmark", "lbm"}, {"precision", o.precision}, {"collision", o.collision}});
+      report_figures(fmt::format("lbmix bench lbm: {}^3, {}, {}", o.cfg.size, o.precision, o.collision),
+                     figures, o.json,
+                     {{"benchmark", "lbm"}, {"precision", o.precision}, {"collision", o.collision}});
       return 0;
     };
   });
 
   static IbmOptions ibm_opt;
-  auto* ib = bench->add_subcommand("ibm", "Markers per second of interpolation, spreading and one forcing sweep "
-                                          "(spheres of radius 6, markers 0.7 apart, base-case spacing)");
+  auto* ib =
+      bench->add_subcommand("ibm", "Markers per second of interpolation, spreading and one forcing sweep "
+                                   "(spheres of radius 6, markers 0.7 apart, base-case spacing)");
   ib->add_option("--size", ibm_opt.cfg.n, "Edge of the periodic grid [nodes]")->capture_default_str();
-  ib->add_option("--spheres", ibm_opt.cfg.spheres, "Number of spheres placed at random")->capture_default_str();
+  ib->add_option("--spheres", ibm_opt.cfg.spheres, "Number of spheres placed at random")
+      ->capture_default_str();
   ib->add_option("--radius", ibm_opt.cfg.radius, "Sphere radius [grid spacings]")->capture_default_str();
-  ib->add_option("--marker-spacing", ibm_opt.cfg.spacing, "Marker spacing [grid spacings]")->capture_default_str();
+  ib->add_option("--marker-spacing", ibm_opt.cfg.spacing, "Marker spacing [grid spacings]")
+      ->capture_default_str();
   ib->add_option("--kernel", ibm_opt.kernel, "Delta kernel")
       ->check(CLI::IsMember({"roma3", "peskin4", "cosine4", "linear2"}))
       ->capture_default_str();
@@ -100,20 +100,22 @@ void register_bench(CLI::App& app, Action& action) {
     action = [] {
       auto& o = ibm_opt;
       check_json_path(o.json);
-      set_threads(o.threads);
+      apply_threads(o.threads);
       o.cfg.kernel = ibm::parse_kernel(o.kernel);
       o.cfg.double_precision = o.precision == "double";
       o.cfg.log = &std::cout;
       const auto figures = ibm::run_benchmark(o.cfg);
-      report_figures(fmt::format("lbmix bench ibm: {}^3, {} spheres, {}", o.cfg.n, o.cfg.spheres, o.kernel), figures,
-                     o.json, {{"benchmark", "ibm"}, {"kernel", o.kernel}, {"precision", o.precision}});
+      report_figures(fmt::format("lbmix bench ibm: {}^3, {} spheres, {}", o.cfg.n, o.cfg.spheres, o.kernel),
+                     figures, o.json,
+                     {{"benchmark", "ibm"}, {"kernel", o.kernel}, {"precision", o.precision}});
       return 0;
     };
   });
 
   static ParticleOptions par_opt;
-  auto* pa = bench->add_subcommand("particles", "Granular gas (e = 1, mu = 0): collisions per second, energy drift, "
-                                                "overlap, cost per step for several sizes");
+  auto* pa =
+      bench->add_subcommand("particles", "Granular gas (e = 1, mu = 0): collisions per second, energy drift, "
+                                         "overlap, cost per step for several sizes");
   pa->add_option("--spheres", par_opt.spheres, "Sphere counts (default: 1000 3600 10000)");
   pa->add_option("--steps", par_opt.cfg.steps, "Steps per size")->capture_default_str();
   pa->add_option("--packing-fraction", par_opt.cfg.packing_fraction, "Solid volume fraction of the gas")

@@ -30,9 +30,11 @@ struct CalibrateOptions {
 
 void register_calibrate(CLI::App& app, Action& action) {
   static CalibrateOptions o;
-  auto* c = app.add_subcommand("calibrate", "Input radius a_g giving hydrodynamic radius A (fixed sphere in a "
-                                            "periodic box, creeping flow, Sangani-Acrivos drag)");
-  c->add_option("--radius", o.radius, "Target hydrodynamic radius A [lattice spacings]")->capture_default_str();
+  auto* c =
+      app.add_subcommand("calibrate", "Input radius a_g giving hydrodynamic radius A (fixed sphere in a "
+                                      "periodic box, creeping flow, Sangani-Acrivos drag)");
+  c->add_option("--radius", o.radius, "Target hydrodynamic radius A [lattice spacings]")
+      ->capture_default_str();
   c->add_option("--nu", o.nu, "Kinematic viscosity [lattice units], tau = 3 nu + 1/2")->capture_default_str();
   c->add_option("--box", o.box, "Periodic box edge N [cells]; 0: 4 A rounded (chi = 2A/N = 0.5)")
       ->capture_default_str();
@@ -43,24 +45,24 @@ void register_calibrate(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"roma3", "peskin4", "cosine4", "linear2"}))
       ->capture_default_str();
   c->add_option("--marker-spacing", o.spacing, "IB marker spacing [lattice spacings]")->capture_default_str();
-  c->add_option("--ib-iterations", o.iterations, "Multi-direct forcing sweeps per step")->capture_default_str();
+  c->add_option("--ib-iterations", o.iterations, "Multi-direct forcing sweeps per step")
+      ->capture_default_str();
   c->add_option("--reynolds", o.reynolds, "Particle Reynolds number U 2A/nu of the creeping flow")
       ->capture_default_str();
-  c->add_option("--tolerance", o.tolerance, "Steady-state tolerance (relative change of U)")->capture_default_str();
+  c->add_option("--tolerance", o.tolerance, "Steady-state tolerance (relative change of U)")
+      ->capture_default_str();
   c->add_flag("--no-check", o.no_check, "Skip the drag check at two other box sizes");
   c->add_option("--threads", o.threads, "OpenMP threads (0: default)")->capture_default_str();
   c->add_option("--json", o.json, "Write the figures to this JSON file");
   c->callback([&action] {
     action = [] {
       check_json_path(o.json);
-      if (o.threads < 0)
-        throw coupling::InputError(fmt::format("--threads = {}; accepted: >= 0", o.threads));
-      if (o.threads > 0)
-        omp_set_num_threads(o.threads);
+      apply_threads(o.threads);
       if (!(o.nu > 0.0 && o.nu <= 1.0))
         throw coupling::InputError(fmt::format("--nu = {}; accepted: (0, 1] lattice units", o.nu));
       if (!(o.radius >= 2.0 && o.radius <= 40.0))
-        throw coupling::InputError(fmt::format("--radius = {}; accepted: [2, 40] lattice spacings", o.radius));
+        throw coupling::InputError(
+            fmt::format("--radius = {}; accepted: [2, 40] lattice spacings", o.radius));
       coupling::CalibrationConfig cfg;
       cfg.target_radius = o.radius;
       cfg.run.box = o.box > 0 ? o.box : int(std::lround(4 * o.radius));
@@ -78,13 +80,14 @@ void register_calibrate(CLI::App& app, Action& action) {
       fmt::print("lbmix calibrate: A = {}, nu = {} (tau = {:.5f}), box {}, {}, kernel {}\n", o.radius, o.nu,
                  lbm::tau_from_viscosity(o.nu), cfg.run.box, o.collision, o.kernel);
       const auto r = coupling::calibrate(cfg);
-      std::vector<std::pair<std::string, double>> figs = {{"input_radius", r.input_radius},
-                                                          {"hydrodynamic_radius", r.hydrodynamic_radius},
-                                                          {"radius_offset", r.hydrodynamic_radius - r.input_radius},
-                                                          {"nu", o.nu},
-                                                          {"tau", lbm::tau_from_viscosity(o.nu)},
-                                                          {"box", double(cfg.run.box)},
-                                                          {"iterations", double(r.iterations)}};
+      std::vector<std::pair<std::string, double>> figs = {
+          {"input_radius", r.input_radius},
+          {"hydrodynamic_radius", r.hydrodynamic_radius},
+          {"radius_offset", r.hydrodynamic_radius - r.input_radius},
+          {"nu", o.nu},
+          {"tau", lbm::tau_from_viscosity(o.nu)},
+          {"box", double(cfg.run.box)},
+          {"iterations", double(r.iterations)}};
       for (std::size_t k = 0; k < r.check_boxes.size(); ++k) {
         const std::string b = std::to_string(r.check_boxes[k]);
         figs.emplace_back("check_box_" + b + "_k", r.check_k[k]);

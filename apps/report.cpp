@@ -4,8 +4,9 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <unistd.h>
 #include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
 
 namespace lbmix::apps {
 
@@ -23,8 +24,16 @@ void check_json_path(const std::string& path) {
     throw coupling::InputError(fmt::format("--json {}: folder '{}' is not writable", path, parent.string()));
 }
 
+void apply_threads(int threads) {
+  if (threads < 0)
+    throw coupling::InputError(fmt::format("--threads = {}; accepted: 0 (default) or more", threads));
+  if (threads > 0)
+    omp_set_num_threads(threads);
+}
+
 void report_figures(const std::string& title, const std::vector<std::pair<std::string, double>>& figures,
-                    const std::string& json_path, const std::vector<std::pair<std::string, std::string>>& extra) {
+                    const std::string& json_path,
+                    const std::vector<std::pair<std::string, std::string>>& extra) {
   std::size_t width = 8;
   for (const auto& [k, v] : figures)
     width = std::max(width, k.size());

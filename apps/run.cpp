@@ -45,12 +45,9 @@ void register_run(CLI::App& app, Action& action) {
   c->callback([&action] {
     action = [] {
       check_json_path(o.json);
-      if (o.threads < 0)
-        throw coupling::InputError(fmt::format("--threads = {}; accepted: >= 0", o.threads));
+      apply_threads(o.threads);
       // Everything is read and checked here: InputError (exit 2) before anything is written.
       const auto cfg = coupling::read_case_file(o.case_file, o.set);
-      if (o.threads > 0)
-        omp_set_num_threads(o.threads);
       coupling::RunCaseOptions ro;
       ro.output = o.output.empty() ? std::filesystem::path("out") / std::filesystem::path(o.case_file).stem()
                                    : std::filesystem::path(o.output);

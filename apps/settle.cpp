@@ -23,8 +23,10 @@ struct SettleOptions {
 
 void register_settle(CLI::App& app, Action& action) {
   static SettleOptions o;
-  auto* c = app.add_subcommand("settle", "Single sphere settling in a closed box (ten Cate et al. 2002, cases E1-E4)");
-  c->add_option("--case", o.cfg.case_name, "Experiment")->check(CLI::IsMember({"E1", "E2", "E3", "E4"}))
+  auto* c = app.add_subcommand("settle",
+                               "Single sphere settling in a closed box (ten Cate et al. 2002, cases E1-E4)");
+  c->add_option("--case", o.cfg.case_name, "Experiment")
+      ->check(CLI::IsMember({"E1", "E2", "E3", "E4"}))
       ->capture_default_str();
   c->add_option("--diameter-cells", o.cfg.diameter_cells, "Sphere (hydrodynamic) diameter d/dx [cells]")
       ->capture_default_str();
@@ -48,18 +50,18 @@ void register_settle(CLI::App& app, Action& action) {
   c->add_option("--restitution", o.cfg.restitution, "Restitution coefficient e of sphere-wall collisions")
       ->capture_default_str();
   c->add_option("--friction", o.cfg.friction, "Friction coefficient mu")->capture_default_str();
-  c->add_option("--end-time", o.cfg.end_time_s, "Simulated time [s]; 0: the case default")->capture_default_str();
+  c->add_option("--end-time", o.cfg.end_time_s, "Simulated time [s]; 0: the case default")
+      ->capture_default_str();
   c->add_option("--threads", o.threads, "OpenMP threads (0: default)")->capture_default_str();
-  c->add_option("--json", o.json, "Write the figures and the time series (t_s, gap_m, u_m_s) to this JSON file");
+  c->add_option("--json", o.json,
+                "Write the figures and the time series (t_s, gap_m, u_m_s) to this JSON file");
   c->callback([&action] {
     action = [] {
       check_json_path(o.json);
-      if (o.threads < 0)
-        throw coupling::InputError(fmt::format("--threads = {}; accepted: >= 0", o.threads));
-      if (o.threads > 0)
-        omp_set_num_threads(o.threads);
+      apply_threads(o.threads);
       if (o.input_radius < 0)
-        throw coupling::InputError(fmt::format("--input-radius = {}; accepted: > 0 or 0 (default)", o.input_radius));
+        throw coupling::InputError(
+            fmt::format("--input-radius = {}; accepted: > 0 or 0 (default)", o.input_radius));
       if (!(o.cfg.restitution >= 0 && o.cfg.restitution <= 1))
         throw coupling::InputError(fmt::format("--restitution = {}; accepted: [0, 1]", o.cfg.restitution));
       if (!(o.cfg.friction >= 0))
@@ -70,36 +72,34 @@ void register_settle(CLI::App& app, Action& action) {
       o.cfg.kernel = ibm::parse_kernel(o.kernel);
       o.cfg.log = &std::cout;
       const auto r = coupling::run_settling(o.cfg);
-      std::vector<std::pair<std::string, double>> figs = {
-          {"u_max_m_s", r.u_max_m_s},
-          {"u_max_experiment_m_s", r.u_max_experiment_m_s},
-          {"u_max_rel_error", r.u_max_rel_error},
-          {"t_u_max_s", r.t_u_max_s},
-          {"Re", r.reynolds},
-          {"St", r.stokes},
-          {"Re_simulated", r.reynolds_simulated},
-          {"min_gap_m", r.min_gap_m},
-          {"final_gap_m", r.final_gap_m},
-          {"final_u_m_s", r.final_u_m_s},
-          {"max_rebound_m_s", r.max_rebound_m_s},
-          {"diameter_cells", o.cfg.diameter_cells},
-          {"radius_cells", r.radius},
-          {"input_radius_cells", r.input_radius},
-          {"dx_m", r.dx_m},
-          {"dt_s", r.dt_s},
-          {"tau", r.tau},
-          {"nu_lattice", r.nu_lattice},
-          {"cells_x", double(r.cells[0])},
-          {"cells_y", double(r.cells[1])},
-          {"cells_z", double(r.cells[2])},
-          {"steps", double(r.steps)},
-          {"mlups", r.mlups},
-          {"time_fluid_s", r.time_fluid_s},
-          {"time_ibm_s", r.time_ibm_s},
-          {"time_particles_s", r.time_particles_s},
-          {"wall_s", r.wall_s}};
-      report_figures(fmt::format("lbmix settle --case {}", r.case_name), figs, "",
-                     {{"case", r.case_name}});
+      std::vector<std::pair<std::string, double>> figs = {{"u_max_m_s", r.u_max_m_s},
+                                                          {"u_max_experiment_m_s", r.u_max_experiment_m_s},
+                                                          {"u_max_rel_error", r.u_max_rel_error},
+                                                          {"t_u_max_s", r.t_u_max_s},
+                                                          {"Re", r.reynolds},
+                                                          {"St", r.stokes},
+                                                          {"Re_simulated", r.reynolds_simulated},
+                                                          {"min_gap_m", r.min_gap_m},
+                                                          {"final_gap_m", r.final_gap_m},
+                                                          {"final_u_m_s", r.final_u_m_s},
+                                                          {"max_rebound_m_s", r.max_rebound_m_s},
+                                                          {"diameter_cells", o.cfg.diameter_cells},
+                                                          {"radius_cells", r.radius},
+                                                          {"input_radius_cells", r.input_radius},
+                                                          {"dx_m", r.dx_m},
+                                                          {"dt_s", r.dt_s},
+                                                          {"tau", r.tau},
+                                                          {"nu_lattice", r.nu_lattice},
+                                                          {"cells_x", double(r.cells[0])},
+                                                          {"cells_y", double(r.cells[1])},
+                                                          {"cells_z", double(r.cells[2])},
+                                                          {"steps", double(r.steps)},
+                                                          {"mlups", r.mlups},
+                                                          {"time_fluid_s", r.time_fluid_s},
+                                                          {"time_ibm_s", r.time_ibm_s},
+                                                          {"time_particles_s", r.time_particles_s},
+                                                          {"wall_s", r.wall_s}};
+      report_figures(fmt::format("lbmix settle --case {}", r.case_name), figs, "", {{"case", r.case_name}});
       if (!o.json.empty()) {
         coupling::FlatJson j;
         j.set("subcommand", "settle");

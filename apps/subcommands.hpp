@@ -23,6 +23,9 @@ void register_settle(CLI::App& app, Action& action);
 // a long run is not lost to a typo in --json.
 void check_json_path(const std::string& path);
 
+// --threads N: N > 0 sets the OpenMP thread count, 0 keeps the default; negative is bad input.
+void apply_threads(int threads);
+
 // Prints figures as an aligned two-column table and, if json_path is not empty, writes them as a
 // flat JSON object (keys as given) together with `extra` string entries.
 void report_figures(const std::string& title, const std::vector<std::pair<std::string, double>>& figures,

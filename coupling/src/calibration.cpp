@@ -12,10 +12,13 @@ namespace lbmix::coupling {
 
 double hydrodynamic_radius(double drag, double U, double nu, int box) {
   // g(a) = 6 pi nu a U K(2a/N) - F increases monotonically with a: bisection.
-  auto g = [&](double a) { return 6 * M_PI * nu * a * U * reference::sangani_acrivos_sc_drag(2 * a / box) - drag; };
+  auto g = [&](double a) {
+    return 6 * M_PI * nu * a * U * reference::sangani_acrivos_sc_drag(2 * a / box) - drag;
+  };
   double lo = 1e-6, hi = 0.5 * box;
   if (g(lo) > 0 || g(hi) < 0)
-    throw NumericalError(fmt::format("no hydrodynamic radius in (0, {}) matches drag {} at U = {}", hi, drag, U));
+    throw NumericalError(
+        fmt::format("no hydrodynamic radius in (0, {}) matches drag {} at U = {}", hi, drag, U));
   for (int k = 0; k < 200 && hi - lo > 1e-13 * box; ++k) {
     const double mid = 0.5 * (lo + hi);
     (g(mid) > 0 ? hi : lo) = mid;
@@ -31,8 +34,8 @@ DragRunResult run_drag(const DragRunConfig& cfg) {
   if (cfg.box < 8 || cfg.box > 512)
     throw InputError(fmt::format("box = {}; accepted: 8 to 512 cells", cfg.box));
   if (!(cfg.input_radius > 1.0 && 2 * cfg.input_radius < cfg.box - 4))
-    throw InputError(fmt::format("radius {} does not fit box {}; accepted: 1 < a_g < box/2 - 2", cfg.input_radius,
-                                 cfg.box));
+    throw InputError(fmt::format("radius {} does not fit box {}; accepted: 1 < a_g < box/2 - 2",
+                                 cfg.input_radius, cfg.box));
   const auto t0 = std::chrono::steady_clock::now();
   const int N = cfg.box;
   const double nu = cfg.nu;
@@ -101,7 +104,8 @@ CalibrationResult calibrate(const CalibrationConfig& cfg) {
   DragRunConfig run = cfg.run;
   const double A = cfg.target_radius;
   if (!(A > 1.5 && 2 * A < run.box - 4))
-    throw InputError(fmt::format("--radius {} does not fit --box {}; accepted: 1.5 < radius < box/2 - 2", A, run.box));
+    throw InputError(
+        fmt::format("--radius {} does not fit --box {}; accepted: 1.5 < radius < box/2 - 2", A, run.box));
   // Secant iteration on a(a_g) - A, starting from a_g = A - 0.5 and A - 0.3 (a - a_g is typically
   // half a lattice spacing or less: the paper).
   double ag_prev = run.input_radius > 0 ? run.input_radius : A - 0.5;

@@ -1,5 +1,7 @@
 #include "coupling/config.hpp"
 
+#include "coupling/flat_json.hpp"
+
 #include "coupling/errors.hpp"
 
 #include <algorithm>
@@ -121,29 +123,7 @@ std::string toml_key(std::string_view k) {
 }
 
 std::string toml_string(std::string_view v) {
-  std::string out = "\"";
-  for (char c : v) {
-    switch (c) {
-    case '"':
-      out += "\\\"";
-      break;
-    case '\\':
-      out += "\\\\";
-      break;
-    case '\n':
-      out += "\\n";
-      break;
-    case '\t':
-      out += "\\t";
-      break;
-    default:
-      if (static_cast<unsigned char>(c) < 0x20)
-        out += fmt::format("\\u{:04X}", static_cast<int>(c));
-      else
-        out += c;
-    }
-  }
-  return out + "\"";
+  return quoted_string(v);
 }
 
 std::string toml_double(double v) {

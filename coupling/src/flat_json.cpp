@@ -7,8 +7,7 @@
 
 namespace lbmix::coupling {
 
-namespace {
-std::string quote(const std::string& s) {
+std::string quoted_string(std::string_view s) {
   std::string out = "\"";
   for (char c : s) {
     switch (c) {
@@ -34,6 +33,8 @@ std::string quote(const std::string& s) {
   return out + "\"";
 }
 
+namespace {
+
 // JSON has no NaN or infinity; they are written as null so that readers fail loudly on use.
 std::string number(double v) {
   return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null";
@@ -43,7 +44,7 @@ struct ValueWriter {
   std::string operator()(double v) const { return number(v); }
   std::string operator()(long long v) const { return fmt::format("{}", v); }
   std::string operator()(bool v) const { return v ? "true" : "false"; }
-  std::string operator()(const std::string& v) const { return quote(v); }
+  std::string operator()(const std::string& v) const { return quoted_string(v); }
   std::string operator()(const std::vector<double>& v) const {
     std::string out = "[";
     for (std::size_t i = 0; i < v.size(); ++i)
@@ -65,7 +66,7 @@ void FlatJson::put(const std::string& key, Value v) {
 std::string FlatJson::dump() const {
   std::string out = "{\n";
   for (std::size_t i = 0; i < entries_.size(); ++i)
-    out += fmt::format("  {}: {}{}\n", quote(entries_[i].first),
+    out += fmt::format("  {}: {}{}\n", quoted_string(entries_[i].first),
                        std::visit(ValueWriter{}, entries_[i].second), i + 1 < entries_.size() ? "," : "");
   return out + "}\n";
 }

@@ -81,9 +81,9 @@ SettlingResult run_settling(const SettlingConfig& cfg) {
 
   if (cfg.log) {
     units.print_table(*cfg.log, FlowScale{"d", d, "u_inf", tc->u_terminal});
-    *cfg.log << fmt::format("ten Cate {}: {} x {} x {} cells, a = {} (input radius {:.3f}), tau = {:.4f}, g = {:.3e}\n",
-                            cfg.case_name, r.cells[0], r.cells[1], r.cells[2], r.radius, r.input_radius, r.tau,
-                            -sc.gravity[2]);
+    *cfg.log << fmt::format(
+        "ten Cate {}: {} x {} x {} cells, a = {} (input radius {:.3f}), tau = {:.4f}, g = {:.3e}\n",
+        cfg.case_name, r.cells[0], r.cells[1], r.cells[2], r.radius, r.input_radius, r.tau, -sc.gravity[2]);
   }
   const double end_time = cfg.end_time_s > 0 ? cfg.end_time_s : default_end_time(cfg.case_name);
   const long long steps = std::llround(end_time / dt);

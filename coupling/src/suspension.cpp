@@ -38,7 +38,9 @@ ibm::GridView<double> grid_view(lbm::Lattice<double>& lat) {
   return g;
 }
 
-double sphere_volume(double a) { return 4.0 / 3.0 * M_PI * a * a * a; }
+double sphere_volume(double a) {
+  return 4.0 / 3.0 * M_PI * a * a * a;
+}
 
 } // namespace
 
@@ -52,7 +54,8 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
     throw InputError(e.what());
   }
   if (!(cfg_.marker_spacing > 0.05 && cfg_.marker_spacing <= 2.0))
-    throw InputError(fmt::format("ibm.marker_spacing = {}; accepted: (0.05, 2] lattice spacings", cfg_.marker_spacing));
+    throw InputError(
+        fmt::format("ibm.marker_spacing = {}; accepted: (0.05, 2] lattice spacings", cfg_.marker_spacing));
   if (cfg_.forcing_iterations < 1 || cfg_.forcing_iterations > 50)
     throw InputError(fmt::format("ibm.iterations = {}; accepted: 1 to 50", cfg_.forcing_iterations));
   box_ = particle_box(cfg_.lattice);
@@ -63,20 +66,22 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
     if (s.input_radius <= 0.0)
       s.input_radius = s.radius;
     if (!(s.radius > 0.0) || !(s.density > 0.0) || !std::isfinite(s.radius) || !std::isfinite(s.density))
-      throw InputError(fmt::format("spheres[{}]: radius = {} and density = {}; accepted: > 0", i, s.radius,
-                                   s.density));
+      throw InputError(
+          fmt::format("spheres[{}]: radius = {} and density = {}; accepted: > 0", i, s.radius, s.density));
     for (int a = 0; a < 3; ++a) {
       if (box_.periodic[a]) {
         if (2 * s.radius + 2 >= cfg_.lattice.size[a])
-          throw InputError(fmt::format("spheres[{}]: diameter {} does not fit the periodic length {} along {}", i,
-                                       2 * s.radius, cfg_.lattice.size[a], "xyz"[a]));
+          throw InputError(
+              fmt::format("spheres[{}]: diameter {} does not fit the periodic length {} along {}", i,
+                          2 * s.radius, cfg_.lattice.size[a], "xyz"[a]));
         continue;
       }
       if (s.position[a] - s.radius < box_.lo[a] || s.position[a] + s.radius > box_.hi[a])
-        throw InputError(fmt::format("spheres[{}] (centre {:.4g} {:.4g} {:.4g}, radius {:.4g}) overlaps the {} walls "
-                                     "at {} and {}; accepted centre range along {}: [{}, {}]",
-                                     i, s.position[0], s.position[1], s.position[2], s.radius, "xyz"[a], box_.lo[a],
-                                     box_.hi[a], "xyz"[a], box_.lo[a] + s.radius, box_.hi[a] - s.radius));
+        throw InputError(
+            fmt::format("spheres[{}] (centre {:.4g} {:.4g} {:.4g}, radius {:.4g}) overlaps the {} walls "
+                        "at {} and {}; accepted centre range along {}: [{}, {}]",
+                        i, s.position[0], s.position[1], s.position[2], s.radius, "xyz"[a], box_.lo[a],
+                        box_.hi[a], "xyz"[a], box_.lo[a] + s.radius, box_.hi[a] - s.radius));
     }
     spheres_.add(box_.wrap(s.position), s.radius, s.density, s.type, s.velocity, s.angular_velocity,
                  s.motion == SphereMotion::Free);
@@ -90,9 +95,10 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
         d[a] += p.image[a] * box_.length(a);
       const double gap = d.norm() - spheres_.radius[p.i] - spheres_.radius[p.j];
       if (gap < 0.0)
-        throw InputError(fmt::format("spheres[{}] and spheres[{}] overlap (surface gap {:.4g} lattice units); "
-                                     "accepted: gap >= 0",
-                                     p.i, p.j, gap));
+        throw InputError(
+            fmt::format("spheres[{}] and spheres[{}] overlap (surface gap {:.4g} lattice units); "
+                        "accepted: gap >= 0",
+                        p.i, p.j, gap));
     }
   }
 
@@ -118,7 +124,8 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
     const double ag = init_[i].input_radius;
     auto it = template_of_radius.find(ag);
     if (it == template_of_radius.end())
-      it = template_of_radius.emplace(ag, bodies_.add_template(ibm::sphere_markers(ag, cfg_.marker_spacing))).first;
+      it = template_of_radius.emplace(ag, bodies_.add_template(ibm::sphere_markers(ag, cfg_.marker_spacing)))
+               .first;
     const auto& x = spheres_.position[i];
     const auto& v = spheres_.velocity[i];
     const auto& w = spheres_.angular_velocity[i];
@@ -157,7 +164,9 @@ const StepReport& Suspension::step() {
   return report_;
 }
 
-void Suspension::fluid_substep() { lattice_->step(); }
+void Suspension::fluid_substep() {
+  lattice_->step();
+}
 
 void Suspension::mark_supports() {
   // Undo last step's marks: the IB force lived only inside them (spreading never leaves a
@@ -216,7 +225,8 @@ void Suspension::ibm_substep() {
     const auto& x = spheres_.position[i];
     const auto& v = spheres_.velocity[i];
     const auto& w = spheres_.angular_velocity[i];
-    bodies_.set_state(i, {x[0], x[1], x[2]}, ibm::identity_rotation(), {v[0], v[1], v[2]}, {w[0], w[1], w[2]});
+    bodies_.set_state(i, {x[0], x[1], x[2]}, ibm::identity_rotation(), {v[0], v[1], v[2]},
+                      {w[0], w[1], w[2]});
   }
   ibm::pose_markers(bodies_, markers_);
   plan_.build(lat.size(), grid_view(lat).periodic, 1.0, cfg_.kernel, markers_);
@@ -293,10 +303,12 @@ Eigen::Vector3d Suspension::implicit_wall_lubrication(std::size_t i, double mp, 
     if (box_.periodic[ax])
       continue;
     for (int side = 0; side < 2; ++side) {
-      const double gap = side == 0 ? spheres_.position[i][ax] - a - box_.lo[ax] : box_.hi[ax] - spheres_.position[i][ax] - a;
+      const double gap =
+          side == 0 ? spheres_.position[i][ax] - a - box_.lo[ax] : box_.hi[ax] - spheres_.position[i][ax] - a;
       if (gap > s0)
         continue;
-      const double c = particles::lubrication_magnitude(mu, std::numeric_limits<double>::infinity(), a, gap, 1.0, s0, s1);
+      const double c =
+          particles::lubrication_magnitude(mu, std::numeric_limits<double>::infinity(), a, gap, 1.0, s0, s1);
       const double sign = side == 0 ? -1.0 : 1.0; // component of u toward this wall: sign * u[ax]
       const double un = sign * u[ax];
       const double un_new = un / (1.0 + std::abs(c) * dt / mp);
@@ -340,7 +352,8 @@ void Suspension::particles_substep() {
     if (cfg_.lubrication)
       lub_force_[i] += implicit_wall_lubrication(i, mp, dt);
     if (!u.allFinite() || !w.allFinite())
-      throw NumericalError(fmt::format("sphere {} has a non-finite velocity at step {} (instability)", i, time_));
+      throw NumericalError(
+          fmt::format("sphere {} has a non-finite velocity at step {} (instability)", i, time_));
   }
   report_.events = events_->advance_with_collisions(spheres_, dt);
 }

@@ -75,7 +75,7 @@ void spread_k(const GridView<Real>& g, const SpreadPlan& plan, const MarkerSet& 
   Real* uy = g.u[1];
   Real* uz = g.u[2];
   const bool correct = velocity_scale != 0.0;
-#pragma omp parallel if (static_cast<std::ptrdiff_t>(m.size()) > parallel_min_markers)
+#pragma omp parallel if (static_cast <std::ptrdiff_t>(m.size()) > parallel_min_markers)
   for (int c = 0; c < SpreadPlan::num_colours; ++c) {
     const auto bricks = plan.bricks_of_colour(c);
     const auto nb = static_cast<std::ptrdiff_t>(bricks.size());

@@ -5,9 +5,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <omp.h>
 #include <ostream>
 #include <stdexcept>

@@ -15,8 +15,8 @@ using d3q19::Q;
 
 template <class Real>
 struct CollisionParams {
-  Real omega_plus;     // 1/tau: shear (even) rate
-  Real omega_minus;    // odd rate (TRT); equal to omega_plus for BGK
+  Real omega_plus;       // 1/tau: shear (even) rate
+  Real omega_minus;      // odd rate (TRT); equal to omega_plus for BGK
   std::array<Real, Q> s; // MRT rates per moment
 };
 
@@ -45,8 +45,8 @@ inline void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Re
 // omega_minus == omega_plus (identical arithmetic to the single-rate form).
 struct Trt {
   template <class Real, bool Force>
-  static inline void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p, Real& rho,
-                             Real& ux, Real& uy, Real& uz) {
+  static inline void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p,
+                             Real& rho, Real& ux, Real& uy, Real& uz) {
     moments(f, Fx, Fy, Fz, rho, ux, uy, uz);
     const Real wp = p.omega_plus, wm = p.omega_minus;
     const Real usq15 = Real(1.5) * (ux * ux + uy * uy + uz * uz);
@@ -125,8 +125,8 @@ inline constexpr MrtBasis mrt_basis = make_mrt_basis();
 // f* = f - M^-1 [S M (f - f_eq) - (I - S/2) M F_guo]. Conserved moments drop out exactly.
 struct Mrt {
   template <class Real, bool Force>
-  static inline void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p, Real& rho,
-                             Real& ux, Real& uy, Real& uz) {
+  static inline void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p,
+                             Real& rho, Real& ux, Real& uy, Real& uz) {
     moments(f, Fx, Fy, Fz, rho, ux, uy, uz);
     const Real usq15 = Real(1.5) * (ux * ux + uy * uy + uz * uz);
     const Real uF = Force ? ux * Fx + uy * Fy + uz * Fz : Real(0);
@@ -152,7 +152,8 @@ struct Mrt {
         if constexpr (Force)
           ms += Real(mrt_basis.m[k][i]) * src[i];
       }
-      y[k] = (p.s[k] * md - (Force ? (Real(1) - Real(0.5) * p.s[k]) * ms : Real(0))) * Real(1.0 / mrt_basis.norm2[k]);
+      y[k] = (p.s[k] * md - (Force ? (Real(1) - Real(0.5) * p.s[k]) * ms : Real(0))) *
+             Real(1.0 / mrt_basis.norm2[k]);
     }
 #pragma GCC unroll 19
     for (int i = 0; i < Q; ++i) {

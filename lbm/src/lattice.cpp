@@ -24,8 +24,8 @@ CollisionParams<Real> make_params(const CollisionConfig& c) {
   const auto& r = c.mrt;
   const double sq = r.s_q > 0.0 ? r.s_q : w_magic;
   const double sm = r.s_m > 0.0 ? r.s_m : w_magic;
-  const double s[Q] = {1.0, r.s_e, r.s_eps, 1.0, sq, 1.0, sq, 1.0, sq, wp,
-                       r.s_pi, wp, r.s_pi, wp, wp, wp, sm, sm, sm};
+  const double s[Q] = {1.0,    r.s_e, r.s_eps, 1.0, sq, 1.0, sq, 1.0, sq, wp,
+                       r.s_pi, wp,    r.s_pi,  wp,  wp, wp,  sm, sm,  sm};
   for (int k = 0; k < Q; ++k)
     p.s[k] = Real(s[k]);
   return p;
@@ -116,9 +116,10 @@ Geometry make_geometry(const LatticeConfig& cfg, std::size_t stride) {
 // read from f[so[i] + x] + sa[i] and written to f[wo[i] + x] (plus wa[i]). In-place safe: the
 // set of locations a cell reads is exactly the set it writes, and no two cells share one.
 template <class Real, class Op, bool Force, bool StoreU>
-inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q], const std::ptrdiff_t (&wo)[Q],
-                            const Real (&wa)[Q], std::ptrdiff_t x0, std::ptrdiff_t x1, const Real* fx, const Real* fy,
-                            const Real* fz, Real* ux, Real* uy, Real* uz, const detail::CollisionParams<Real>& p) {
+inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
+                            const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
+                            std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
+                            Real* uy, Real* uz, const detail::CollisionParams<Real>& p) {
 #pragma omp simd
   for (std::ptrdiff_t x = x0; x < x1; ++x) {
     Real g[Q];
@@ -253,7 +254,8 @@ void Lattice<Real>::run_step() {
           wo[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
           sa[i] = wa[i] = Real(0);
         }
-        collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, 0, nx, rfx, rfy, rfz, rux, ruy, ruz, params);
+        collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, 0, nx, rfx, rfy, rfz, rux, ruy, ruz,
+                                                 params);
         continue;
       }
       // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
@@ -267,8 +269,8 @@ void Lattice<Real>::run_step() {
           sa[i] = Real(r.add);
           wa[i] = Real(w.add);
         }
-        collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, x0, x1, rfx, rfy, rfz, rux, ruy, ruz,
-                                                 params);
+        collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, x0, x1, rfx, rfy, rfz, rux, ruy,
+                                                 ruz, params);
       };
       if (nx <= 2) {
         for (int x = 0; x < nx; ++x)
@@ -292,7 +294,8 @@ void Lattice<Real>::populations(std::size_t idx, Real (&f)[Q]) const {
   // odd step would read them: slot opposite(i) of the neighbour at -c_i. Interior cells take
   // that directly; cells on a face go through the boundary rules.
   const int x = int(idx % nx_), y = int((idx / nx_) % ny_), z = int(idx / (nx_ * ny_));
-  if (x > 0 && y > 0 && z > 0 && std::size_t(x) + 1 < nx_ && std::size_t(y) + 1 < ny_ && std::size_t(z) + 1 < nz_) {
+  if (x > 0 && y > 0 && z > 0 && std::size_t(x) + 1 < nx_ && std::size_t(y) + 1 < ny_ &&
+      std::size_t(z) + 1 < nz_) {
     for (int i = 0; i < Q; ++i) {
       const std::ptrdiff_t off =
           d3q19::c[i][0] + std::ptrdiff_t(nx_) * (d3q19::c[i][1] + std::ptrdiff_t(ny_) * d3q19::c[i][2]);

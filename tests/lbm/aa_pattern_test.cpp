@@ -126,7 +126,9 @@ LatticeConfig small(std::array<int, 3> n) {
 
 } // namespace
 
-TEST(AaPattern, PeriodicBoxMatchesTwoArrayUpdate) { compare_with_reference(small({6, 5, 4}), 5); }
+TEST(AaPattern, PeriodicBoxMatchesTwoArrayUpdate) {
+  compare_with_reference(small({6, 5, 4}), 5);
+}
 
 TEST(AaPattern, WallsEverywhereMatchTwoArrayUpdate) {
   auto cfg = small({5, 4, 6});

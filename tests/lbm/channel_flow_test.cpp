@@ -90,7 +90,8 @@ TEST(Poiseuille, BgkConvergesAtSecondOrder) {
     err.push_back(poiseuille_error(k, CollisionKind::BGK, 0.9));
   const double order = fitted_order(n, err);
   RecordProperty("order", std::to_string(order));
-  std::printf("BGK tau=0.9 Poiseuille L2 errors %.3e %.3e %.3e, fitted order %.3f\n", err[0], err[1], err[2], order);
+  std::printf("BGK tau=0.9 Poiseuille L2 errors %.3e %.3e %.3e, fitted order %.3f\n", err[0], err[1], err[2],
+              order);
   EXPECT_GE(order, 1.9);
   EXPECT_LT(err[2], 1e-2);
 }
@@ -103,7 +104,8 @@ TEST(Poiseuille, MrtFixedRatesConvergeAtSecondOrder) {
   for (int k : n)
     err.push_back(poiseuille_error(k, CollisionKind::MRT, 0.9, 3.0 / 16.0, 1.2, 1.98));
   const double order = fitted_order(n, err);
-  std::printf("MRT tau=0.9 Poiseuille L2 errors %.3e %.3e %.3e, fitted order %.3f\n", err[0], err[1], err[2], order);
+  std::printf("MRT tau=0.9 Poiseuille L2 errors %.3e %.3e %.3e, fitted order %.3f\n", err[0], err[1], err[2],
+              order);
   EXPECT_GE(order, 1.9);
 }
 
@@ -114,8 +116,8 @@ TEST(Poiseuille, TrtQuarterConvergesAtSecondOrder) {
   for (int k : n)
     err.push_back(poiseuille_error(k, CollisionKind::TRT, 0.9, 0.25));
   const double order = fitted_order(n, err);
-  std::printf("TRT L=1/4 tau=0.9 Poiseuille L2 errors %.3e %.3e %.3e, fitted order %.3f\n", err[0], err[1], err[2],
-              order);
+  std::printf("TRT L=1/4 tau=0.9 Poiseuille L2 errors %.3e %.3e %.3e, fitted order %.3f\n", err[0], err[1],
+              err[2], order);
   EXPECT_GE(order, 1.9);
 }
 

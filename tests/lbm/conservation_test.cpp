@@ -24,8 +24,8 @@ TEST(Conservation, MassInClosedBoxWithMovingLidAndForce) {
     for (int s = 0; s < 1000; ++s)
       lat.step();
     const double m1 = lat.total_mass();
-    std::printf("closed box %s: relative mass change %.3e after 1000 steps\n", std::string(to_string(kind)).c_str(),
-                std::abs(m1 - m0) / m0);
+    std::printf("closed box %s: relative mass change %.3e after 1000 steps\n",
+                std::string(to_string(kind)).c_str(), std::abs(m1 - m0) / m0);
     EXPECT_LT(std::abs(m1 - m0) / m0, 1e-12) << to_string(kind);
     EXPECT_TRUE(std::isfinite(lat.kinetic_energy()));
   }
@@ -68,7 +68,9 @@ TEST(Conservation, ThreadCountDoesNotChangeResult) {
     omp_set_num_threads(threads);
     Lattice<double> lat(cfg);
     lat.fill_force({1e-5, 0.0, 0.0});
-    lat.initialise([](int x, int, int z) { return Macroscopic<double>{1.0, {0.01 * std::sin(x), 0.0, 0.01 * z}}; });
+    lat.initialise([](int x, int, int z) {
+      return Macroscopic<double>{1.0, {0.01 * std::sin(x), 0.0, 0.01 * z}};
+    });
     for (int s = 0; s < 21; ++s)
       lat.step();
     std::vector<double> all;

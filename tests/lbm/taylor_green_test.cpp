@@ -17,8 +17,8 @@ void init_taylor_green(Lattice<Real>& lat, double u0) {
     // Pressure p = -(rho u0^2/4)(cos 2kx + cos 2ky), density rho = 1 + 3 p.
     const double p = -0.25 * u0 * u0 * (std::cos(2 * k * x) + std::cos(2 * k * y));
     return Macroscopic<Real>{Real(1.0 + 3.0 * p),
-                             {Real(-u0 * std::cos(k * x) * std::sin(k * y)), Real(u0 * std::sin(k * x) * std::cos(k * y)),
-                              Real(0)}};
+                             {Real(-u0 * std::cos(k * x) * std::sin(k * y)),
+                              Real(u0 * std::sin(k * x) * std::cos(k * y)), Real(0)}};
   });
 }
 

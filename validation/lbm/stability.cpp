@@ -30,16 +30,26 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     const std::string a = argv[i];
-    if (a == "--size") n = std::stoi(next());
-    else if (a == "--steps") steps = std::stoi(next());
-    else if (a == "--collision") collision = next();
-    else if (a == "--magic") magic = std::stod(next());
-    else if (a == "--nu") nu = std::stod(next());
-    else if (a == "--s-q") s_q = std::stod(next());
-    else if (a == "--s-m") s_m = std::stod(next());
-    else if (a == "--u0") u0 = std::stod(next());
-    else if (a == "--every") every = std::stoi(next());
-    else if (a == "--json") json = next();
+    if (a == "--size")
+      n = std::stoi(next());
+    else if (a == "--steps")
+      steps = std::stoi(next());
+    else if (a == "--collision")
+      collision = next();
+    else if (a == "--magic")
+      magic = std::stod(next());
+    else if (a == "--nu")
+      nu = std::stod(next());
+    else if (a == "--s-q")
+      s_q = std::stod(next());
+    else if (a == "--s-m")
+      s_m = std::stod(next());
+    else if (a == "--u0")
+      u0 = std::stod(next());
+    else if (a == "--every")
+      every = std::stoi(next());
+    else if (a == "--json")
+      json = next();
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -65,12 +75,12 @@ int main(int argc, char** argv) {
   lat.initialise([&](int x, int y, int z) {
     const double X = k * (x + 0.5), Y = k * (y + 0.5), Z = k * (z + 0.5);
     const double p = u0 * u0 / 16.0 * (std::cos(2 * X) + std::cos(2 * Y)) * (std::cos(2 * Z) + 2.0);
-    return Macroscopic<double>{1.0 + 3.0 * p,
-                               {u0 * std::sin(X) * std::cos(Y) * std::cos(Z), -u0 * std::cos(X) * std::sin(Y) * std::cos(Z),
-                                0.0}};
+    return Macroscopic<double>{
+        1.0 + 3.0 * p,
+        {u0 * std::sin(X) * std::cos(Y) * std::cos(Z), -u0 * std::cos(X) * std::sin(Y) * std::cos(Z), 0.0}};
   });
-  std::printf("3-D Taylor-Green: %d^3, %s, nu = %g (tau = %.5f), U0 = %g, Re = %.0f, %d steps\n", n, collision.c_str(),
-              nu, cfg.collision.tau, u0, u0 * n / nu, steps);
+  std::printf("3-D Taylor-Green: %d^3, %s, nu = %g (tau = %.5f), U0 = %g, Re = %.0f, %d steps\n", n,
+              collision.c_str(), nu, cfg.collision.tau, u0, u0 * n / nu, steps);
   const double e0 = lat.kinetic_energy();
   double prev = e0, max_rise = 0.0;
   int failed_at = -1;
@@ -103,8 +113,10 @@ int main(int argc, char** argv) {
     os << "{\n  \"collision\": \"" << collision << "\",\n  \"size\": " << n << ",\n  \"nu\": " << nu
        << ",\n  \"u0\": " << u0 << ",\n  \"re\": " << u0 * n / nu << ",\n  \"steps\": " << steps
        << ",\n  \"stable\": " << (stable ? "true" : "false") << ",\n  \"failed_at_step\": " << failed_at
-       << ",\n  \"energy_rose\": " << (rose ? "true" : "false") << ",\n  \"max_energy_rise_over_e0\": " << max_rise
-       << ",\n  \"final_energy_over_e0\": " << (stable ? prev / e0 : -1.0) << ",\n  \"wall_s\": " << wall << "\n}\n";
+       << ",\n  \"energy_rose\": " << (rose ? "true" : "false")
+       << ",\n  \"max_energy_rise_over_e0\": " << max_rise
+       << ",\n  \"final_energy_over_e0\": " << (stable ? prev / e0 : -1.0) << ",\n  \"wall_s\": " << wall
+       << "\n}\n";
   }
   return stable && !rose ? 0 : 3;
 }

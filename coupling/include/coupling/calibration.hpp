@@ -28,8 +28,8 @@ struct DragRunConfig {
 };
 
 struct DragRunResult {
-  double drag = 0;              // F = f N^3 (lattice units)
-  double drag_ib = 0;           // the measured IB force on the sphere (equal at steady state)
+  double drag = 0;    // F = f N^3 (lattice units)
+  double drag_ib = 0; // the measured IB force on the sphere (equal at steady state)
   double superficial_velocity = 0;
   double hydrodynamic_radius = 0;
   double no_slip_error_max = 0;
@@ -48,8 +48,8 @@ double drag_coefficient(const DragRunResult& r, double a, double nu);
 double hydrodynamic_radius(double drag, double superficial_velocity, double nu, int box);
 
 struct CalibrationConfig {
-  double target_radius = 6; // A
-  DragRunConfig run;        // box, nu, ... (input_radius is the starting guess; 0: A - 0.5)
+  double target_radius = 6;       // A
+  DragRunConfig run;              // box, nu, ... (input_radius is the starting guess; 0: A - 0.5)
   double radius_tolerance = 1e-3; // |a - A| to stop
   int max_iterations = 8;
   std::vector<int> check_boxes; // other box sizes for the drag check with the final a_g

@@ -4,11 +4,16 @@
 // arrays of numbers. No nesting is needed, so no JSON library is pulled in.
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
 
 namespace lbmix::coupling {
+
+// A string as a double-quoted literal with ", \\, newline, tab and control characters escaped
+// (the same rules serve JSON and TOML basic strings).
+std::string quoted_string(std::string_view s);
 
 class FlatJson {
 public:

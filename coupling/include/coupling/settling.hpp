@@ -18,18 +18,18 @@ namespace lbmix::coupling {
 
 struct SettlingConfig {
   std::string case_name = "E1";
-  double diameter_cells = 16;  // D = d / dx (hydrodynamic diameter)
-  double u_lattice = 0.03;     // lattice velocity of the case's u_inf: dt = u_lattice dx / u_inf
-  double tau_max = 1.0;        // cap on tau (smaller dt where u_lattice would give a larger one)
+  double diameter_cells = 16;         // D = d / dx (hydrodynamic diameter)
+  double u_lattice = 0.03;            // lattice velocity of the case's u_inf: dt = u_lattice dx / u_inf
+  double tau_max = 1.0;               // cap on tau (smaller dt where u_lattice would give a larger one)
   std::optional<double> input_radius; // a_g in cells; default: a - offset (radius_offset)
-  double radius_offset = 0.46; // a - a_g; the calibration at nu = 0.003 gives 0.46 for a = 6
+  double radius_offset = 0.46;        // a - a_g; the calibration at nu = 0.003 gives 0.46 for a = 6
   lbm::CollisionKind collision = lbm::CollisionKind::TRT;
   ibm::Kernel kernel = ibm::Kernel::Roma3;
   int forcing_iterations = 3;
   double restitution = 1.0;
   double friction = 0.1;
-  double end_time_s = 0;   // 0: the case default
-  int samples = 1000;      // about this many points of the time series
+  double end_time_s = 0; // 0: the case default
+  int samples = 1000;    // about this many points of the time series
   std::ostream* log = nullptr;
 };
 
@@ -38,13 +38,13 @@ struct SettlingResult {
   std::vector<double> t_s, gap_m, u_m_s; // u > 0 downward
   double u_max_m_s = 0, t_u_max_s = 0;
   double u_max_experiment_m_s = 0, u_max_rel_error = 0;
-  double reynolds = 0, stokes = 0;                  // the experiment's (Table 1)
-  double reynolds_simulated = 0;                    // rho_f u_max d / mu
+  double reynolds = 0, stokes = 0; // the experiment's (Table 1)
+  double reynolds_simulated = 0;   // rho_f u_max d / mu
   double dx_m = 0, dt_s = 0, tau = 0, nu_lattice = 0, input_radius = 0, radius = 0;
   std::array<int, 3> cells{};
-  double min_gap_m = 0;          // smallest gap reached (floor contact: >= 0)
+  double min_gap_m = 0; // smallest gap reached (floor contact: >= 0)
   double final_gap_m = 0, final_u_m_s = 0;
-  double max_rebound_m_s = 0;    // largest upward velocity after the first approach to the floor
+  double max_rebound_m_s = 0; // largest upward velocity after the first approach to the floor
   long long steps = 0;
   double wall_s = 0, mlups = 0;
   double time_fluid_s = 0, time_ibm_s = 0, time_particles_s = 0;

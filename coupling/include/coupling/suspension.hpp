@@ -53,27 +53,27 @@ struct SphereInit {
   Eigen::Vector3d position{0.0, 0.0, 0.0};
   Eigen::Vector3d velocity{0.0, 0.0, 0.0};         // initial, or prescribed for Driven
   Eigen::Vector3d angular_velocity{0.0, 0.0, 0.0}; // initial, or prescribed for Driven
-  double radius = 6.0;       // hydrodynamic radius a
-  double input_radius = 0.0; // a_g of the markers; 0: equal to radius
-  double density = 2.5;      // rho_p / rho_f (rho_f = 1)
+  double radius = 6.0;                             // hydrodynamic radius a
+  double input_radius = 0.0;                       // a_g of the markers; 0: equal to radius
+  double density = 2.5;                            // rho_p / rho_f (rho_f = 1)
   int type = 0;
   SphereMotion motion = SphereMotion::Free;
 };
 
 struct SuspensionConfig {
-  lbm::LatticeConfig lattice{};                 // with_force is forced on
+  lbm::LatticeConfig lattice{};                    // with_force is forced on
   std::array<double, 3> body_force{0.0, 0.0, 0.0}; // force density on the fluid (e.g. a pressure gradient)
-  Eigen::Vector3d gravity{0.0, 0.0, 0.0};       // acceleration acting on the spheres (with buoyancy)
+  Eigen::Vector3d gravity{0.0, 0.0, 0.0};          // acceleration acting on the spheres (with buoyancy)
   // immersed boundary
   ibm::Kernel kernel = ibm::Kernel::Roma3;
-  double marker_spacing = 0.7;   // the paper's surface point spacing, in dx
-  int forcing_iterations = 3;    // multi-direct forcing sweeps per step
+  double marker_spacing = 0.7;    // the paper's surface point spacing, in dx
+  int forcing_iterations = 3;     // multi-direct forcing sweeps per step
   double forcing_tolerance = 0.0; // stop the sweeps earlier once the max no-slip error is below
   // particles
   particles::CollisionModel collision{1.0, 0.1}; // the paper: e = 1, mu = 0.1
   bool lubrication = true;
-  double lubrication_s0_over_a = 0.2;   // paper: s0 = 0.2 a0
-  double lubrication_s1_over_a = 2e-4;  // paper: s1 = 2e-4 a0
+  double lubrication_s0_over_a = 0.2;        // paper: s0 = 0.2 a0
+  double lubrication_s1_over_a = 2e-4;       // paper: s1 = 2e-4 a0
   double lubrication_reference_radius = 0.0; // a0 (0: the smaller radius of each pair)
   ParticleIntegrator integrator = ParticleIntegrator::InternalMomentum;
 };
@@ -133,8 +133,8 @@ private:
   ibm::MarkerSet markers_;
   ibm::SpreadPlan plan_;
   ibm::BodyLoads loads_;
-  std::vector<std::uint8_t> mask_;           // cells whose velocity the IB reads this step
-  std::vector<std::array<int, 6>> marked_;   // boxes marked in mask_ (lo, hi per axis), for clearing
+  std::vector<std::uint8_t> mask_;         // cells whose velocity the IB reads this step
+  std::vector<std::array<int, 6>> marked_; // boxes marked in mask_ (lo, hi per axis), for clearing
   std::vector<Eigen::Vector3d> ib_force_, ib_torque_, lub_force_;
   std::vector<Eigen::Vector3d> prev_velocity_, prev_omega_; // U^{n-1}, W^{n-1}
   std::vector<Eigen::Vector3d> internal_p_, internal_l_, prev_internal_p_, prev_internal_l_; // P, L

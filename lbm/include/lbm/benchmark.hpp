@@ -13,16 +13,16 @@ namespace lbmix::lbm {
 enum class BenchPrecision { Double, Float, Both };
 
 struct BenchmarkConfig {
-  int size = 128;                 // cubic box edge, cells
-  int steps = 100;                // timed steps (rounded up to even: one AA pair per two steps)
+  int size = 128;  // cubic box edge, cells
+  int steps = 100; // timed steps (rounded up to even: one AA pair per two steps)
   BenchPrecision precision = BenchPrecision::Double;
   CollisionKind collision = CollisionKind::TRT;
   double tau = 0.6;
-  int threads = 0;                // 0: OpenMP default
-  bool thread_scan = false;       // also measure 1 .. threads-1 threads (speed-up vs bandwidth ratio)
-  bool with_force = false;        // include the Guo force field (24 or 12 B/cell more traffic)
+  int threads = 0;          // 0: OpenMP default
+  bool thread_scan = false; // also measure 1 .. threads-1 threads (speed-up vs bandwidth ratio)
+  bool with_force = false;  // include the Guo force field (24 or 12 B/cell more traffic)
   std::size_t stream_bytes = std::size_t(1) << 30;
-  std::ostream* log = nullptr;    // progress lines
+  std::ostream* log = nullptr; // progress lines
 };
 
 // Flat, unit-named figures in print order, e.g. mlups, stream_gb_s, bytes_per_lup,

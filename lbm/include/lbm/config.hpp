@@ -19,11 +19,11 @@ CollisionKind collision_from_string(std::string_view name);
 // always follows from tau), defaults from that paper; s_e sets the bulk viscosity
 // nu_b = (2/9)(1/s_e - 1/2).
 struct MrtRates {
-  double s_e = 1.19;       // energy (bulk viscosity)
-  double s_eps = 1.4;      // energy square
-  double s_q = 1.2;        // energy flux
-  double s_pi = 1.4;       // fourth-order "pi" moments
-  double s_m = 1.98;       // third-order "m" moments
+  double s_e = 1.19;  // energy (bulk viscosity)
+  double s_eps = 1.4; // energy square
+  double s_q = 1.2;   // energy flux
+  double s_pi = 1.4;  // fourth-order "pi" moments
+  double s_m = 1.98;  // third-order "m" moments
   // s_q = 0 or s_m = 0 selects the TRT magic rate for that moment (Lambda = (1/s_nu - 1/2)(1/s - 1/2)).
   // With both magic, bounce-back walls sit (almost) exactly half-way (Ginzburg & d'Humieres 2003),
   // but as tau -> 1/2 that rate tends to zero: at nu = 0.003 the 64^3 Taylor-Green test blew up at
@@ -32,9 +32,9 @@ struct MrtRates {
 
 struct CollisionConfig {
   CollisionKind kind = CollisionKind::TRT;
-  double tau = 0.6;            // shear relaxation time; nu = (tau - 1/2)/3. Must exceed 0.5.
-  double magic = 3.0 / 16.0;   // Lambda of TRT (and of MRT's s_q when that is 0); 3/16 puts a
-                               // bounce-back wall exactly half-way.
+  double tau = 0.6;          // shear relaxation time; nu = (tau - 1/2)/3. Must exceed 0.5.
+  double magic = 3.0 / 16.0; // Lambda of TRT (and of MRT's s_q when that is 0); 3/16 puts a
+                             // bounce-back wall exactly half-way.
   MrtRates mrt{};
 };
 
@@ -66,9 +66,9 @@ struct LatticeConfig {
   std::array<int, 3> size{32, 32, 32};
   Boundaries boundaries{};
   CollisionConfig collision{};
-  bool with_force = true;      // allocate a force-density field and apply it with Guo's scheme
-  bool store_velocity = true;  // each step writes the velocity of its collision to the velocity
-                               // field (always allocated; compute_macroscopic fills it on demand)
+  bool with_force = true;     // allocate a force-density field and apply it with Guo's scheme
+  bool store_velocity = true; // each step writes the velocity of its collision to the velocity
+                              // field (always allocated; compute_macroscopic fills it on demand)
 };
 
 // Throws std::invalid_argument with a message that names the offending setting and the
@@ -76,7 +76,11 @@ struct LatticeConfig {
 void validate(const LatticeConfig& cfg);
 
 // Kinematic viscosity of a relaxation time and back (lattice units).
-constexpr double viscosity_from_tau(double tau) { return (tau - 0.5) / 3.0; }
-constexpr double tau_from_viscosity(double nu) { return 3.0 * nu + 0.5; }
+constexpr double viscosity_from_tau(double tau) {
+  return (tau - 0.5) / 3.0;
+}
+constexpr double tau_from_viscosity(double nu) {
+  return 3.0 * nu + 0.5;
+}
 
 } // namespace lbmix::lbm

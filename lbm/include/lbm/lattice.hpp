@@ -38,7 +38,8 @@ public:
   std::array<int, 3> size() const { return cfg_.size; }
   std::size_t cells() const { return n_; }
   std::size_t index(int x, int y, int z) const {
-    return static_cast<std::size_t>(x) + nx_ * (static_cast<std::size_t>(y) + ny_ * static_cast<std::size_t>(z));
+    return static_cast<std::size_t>(x) +
+           nx_ * (static_cast<std::size_t>(y) + ny_ * static_cast<std::size_t>(z));
   }
   // Steps done so far. Parity decides where the populations are stored (AA pattern).
   long long time() const { return time_; }

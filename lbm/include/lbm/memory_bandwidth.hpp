@@ -6,10 +6,10 @@
 namespace lbmix::lbm {
 
 struct BandwidthResult {
-  double copy_gb_s;       // c = a, counting read + write-allocate + write (24 B per element)
-  double triad_gb_s;      // a = b + s c, counting 2 reads + write-allocate + write (32 B)
-  double copy_nt_gb_s;    // c = a with non-temporal stores (16 B), 0 where unavailable
-  double best_gb_s;       // the highest of the three
+  double copy_gb_s;        // c = a, counting read + write-allocate + write (24 B per element)
+  double triad_gb_s;       // a = b + s c, counting 2 reads + write-allocate + write (32 B)
+  double copy_nt_gb_s;     // c = a with non-temporal stores (16 B), 0 where unavailable
+  double best_gb_s;        // the highest of the three
   std::size_t bytes_total; // size of the three arrays together
 };
 
