@@ -39,6 +39,8 @@ void register_settle(CLI::App& app, Action& action) {
       ->capture_default_str();
   c->add_option("--radius-offset", o.cfg.radius_offset, "a - a_g [cells] when --input-radius is 0")
       ->capture_default_str();
+  c->add_flag("--calibrate-radius", o.cfg.calibrate_radius,
+              "Calibrate a_g at the case's lattice viscosity first (instead of --radius-offset)");
   c->add_option("--collision", o.collision, "Collision operator")
       ->check(CLI::IsMember({"bgk", "trt", "mrt"}))
       ->capture_default_str();

@@ -1,5 +1,6 @@
 #include "coupling/settling.hpp"
 
+#include "coupling/calibration.hpp"
 #include "coupling/errors.hpp"
 #include "coupling/progress.hpp"
 #include "coupling/reference.hpp"
@@ -53,6 +54,20 @@ SettlingResult run_settling(const SettlingConfig& cfg) {
   r.nu_lattice = units.nu_lattice();
   r.radius = 0.5 * cfg.diameter_cells;
   r.input_radius = cfg.input_radius.value_or(r.radius - cfg.radius_offset);
+  if (cfg.calibrate_radius && !cfg.input_radius) {
+    CalibrationConfig cc;
+    cc.target_radius = r.radius;
+    cc.run.box = int(std::lround(4 * r.radius));
+    cc.run.nu = r.nu_lattice;
+    cc.run.collision = cfg.collision;
+    cc.run.kernel = cfg.kernel;
+    cc.run.forcing_iterations = cfg.forcing_iterations;
+    cc.run.input_radius = r.input_radius;
+    if (cfg.log)
+      *cfg.log << fmt::format("calibrating the input radius for a = {} at nu = {:.5f} (box {}) ...\n",
+                              r.radius, r.nu_lattice, cc.run.box);
+    r.input_radius = calibrate(cc).input_radius;
+  }
   r.u_max_experiment_m_s = tc->u_max;
   r.reynolds = tc->reynolds;
   r.stokes = tc->stokes;
