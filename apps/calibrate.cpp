@@ -38,12 +38,7 @@ void register_calibrate(CLI::App& app, Action& action) {
   c->add_option("--nu", o.nu, "Kinematic viscosity [lattice units], tau = 3 nu + 1/2")->capture_default_str();
   c->add_option("--box", o.box, "Periodic box edge N [cells]; 0: 4 A rounded (chi = 2A/N = 0.5)")
       ->capture_default_str();
-  c->add_option("--collision", o.collision, "Collision operator")
-      ->check(CLI::IsMember({"bgk", "trt", "mrt"}))
-      ->capture_default_str();
-  c->add_option("--kernel", o.kernel, "IB delta kernel")
-      ->check(CLI::IsMember({"roma3", "peskin4", "cosine4", "linear2"}))
-      ->capture_default_str();
+  add_method_options(c, o.collision, o.kernel);
   c->add_option("--marker-spacing", o.spacing, "IB marker spacing [lattice spacings]")->capture_default_str();
   c->add_option("--ib-iterations", o.iterations, "Multi-direct forcing sweeps per step")
       ->capture_default_str();

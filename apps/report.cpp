@@ -24,6 +24,15 @@ void check_json_path(const std::string& path) {
     throw coupling::InputError(fmt::format("--json {}: folder '{}' is not writable", path, parent.string()));
 }
 
+void add_method_options(CLI::App* c, std::string& collision, std::string& kernel) {
+  c->add_option("--collision", collision, "Collision operator")
+      ->check(CLI::IsMember({"bgk", "trt", "mrt"}))
+      ->capture_default_str();
+  c->add_option("--kernel", kernel, "IB delta kernel")
+      ->check(CLI::IsMember({"roma3", "peskin4", "cosine4", "linear2"}))
+      ->capture_default_str();
+}
+
 void apply_threads(int threads) {
   if (threads < 0)
     throw coupling::InputError(fmt::format("--threads = {}; accepted: 0 (default) or more", threads));

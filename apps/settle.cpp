@@ -41,12 +41,7 @@ void register_settle(CLI::App& app, Action& action) {
       ->capture_default_str();
   c->add_flag("--calibrate-radius", o.cfg.calibrate_radius,
               "Calibrate a_g at the case's lattice viscosity first (instead of --radius-offset)");
-  c->add_option("--collision", o.collision, "Collision operator")
-      ->check(CLI::IsMember({"bgk", "trt", "mrt"}))
-      ->capture_default_str();
-  c->add_option("--kernel", o.kernel, "IB delta kernel")
-      ->check(CLI::IsMember({"roma3", "peskin4", "cosine4", "linear2"}))
-      ->capture_default_str();
+  add_method_options(c, o.collision, o.kernel);
   c->add_option("--ib-iterations", o.cfg.forcing_iterations, "Multi-direct forcing sweeps per step")
       ->capture_default_str();
   c->add_option("--restitution", o.cfg.restitution, "Restitution coefficient e of sphere-wall collisions")

@@ -23,6 +23,10 @@ void register_settle(CLI::App& app, Action& action);
 // a long run is not lost to a typo in --json.
 void check_json_path(const std::string& path);
 
+// --collision and --kernel, the method options shared by the coupled subcommands (the names are
+// parsed by lbm::collision_from_string and ibm::parse_kernel when the action runs).
+void add_method_options(CLI::App* c, std::string& collision, std::string& kernel);
+
 // --threads N: N > 0 sets the OpenMP thread count, 0 keeps the default; negative is bad input.
 void apply_threads(int threads);
 

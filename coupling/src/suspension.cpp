@@ -42,6 +42,13 @@ double sphere_volume(double a) {
   return 4.0 / 3.0 * M_PI * a * a * a;
 }
 
+// Index of the node (x, y, z) of an unwrapped support box, wrapped onto the lattice (boxes are
+// clamped on walled axes, so only periodic axes ever wrap).
+std::size_t wrapped_index(const lbm::Lattice<double>& lat, int x, int y, int z) {
+  const auto n = lat.size();
+  return lat.index((x % n[0] + n[0]) % n[0], (y % n[1] + n[1]) % n[1], (z % n[2] + n[2]) % n[2]);
+}
+
 } // namespace
 
 Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit>& spheres)
@@ -175,10 +182,8 @@ void Suspension::mark_supports() {
   auto for_box = [&](const std::array<int, 6>& b, auto&& fn) {
     for (int z = b[4]; z <= b[5]; ++z)
       for (int y = b[2]; y <= b[3]; ++y)
-        for (int x = b[0]; x <= b[1]; ++x) {
-          const int q[3] = {(x % n[0] + n[0]) % n[0], (y % n[1] + n[1]) % n[1], (z % n[2] + n[2]) % n[2]};
-          fn(lattice_->index(q[0], q[1], q[2]));
-        }
+        for (int x = b[0]; x <= b[1]; ++x)
+          fn(wrapped_index(*lattice_, x, y, z));
   };
   for (const auto& b : marked_)
     for_box(b, [&](std::size_t idx) {
@@ -253,7 +258,6 @@ void Suspension::measure_internal_momentum() {
   // box, weighted by phi = clamp(a + 1/2 - |x - c|, 0, 1), a linear volume fraction across the
   // surface whose integral is the sphere volume to O(dx^2). Parallel over spheres, each summed in
   // a fixed order: independent of the thread count.
-  const auto n = lattice_->size();
   const auto& lat = *lattice_;
   prev_internal_p_.swap(internal_p_);
   prev_internal_l_.swap(internal_l_);
@@ -271,8 +275,7 @@ void Suspension::measure_internal_momentum() {
           const double phi = std::clamp(a + 0.5 - r.norm(), 0.0, 1.0);
           if (phi == 0.0)
             continue;
-          const std::size_t idx =
-              lat.index((x % n[0] + n[0]) % n[0], (y % n[1] + n[1]) % n[1], (z % n[2] + n[2]) % n[2]);
+          const std::size_t idx = wrapped_index(lat, x, y, z);
           const Eigen::Vector3d u(lat.velocity(0)[idx], lat.velocity(1)[idx], lat.velocity(2)[idx]);
           P += phi * u;
           L += phi * r.cross(u);

@@ -3,30 +3,14 @@
 
 #include "particles/neighbour_search.hpp"
 
+#include "test_util.hpp"
+
 #include <gtest/gtest.h>
 
 namespace lp = lbmix::particles;
 using Eigen::Vector3d;
 
-namespace {
-double max_overlap(const lp::SphereSet& s, const lp::Box& box) {
-  lp::NeighbourSearch ns;
-  ns.build(s.position, s.radius, box, 0.0);
-  double worst = 0.0;
-  for (const auto& p : ns.pairs()) {
-    const double d = (s.position[p.j] + lp::NeighbourSearch::shift(p, box) - s.position[p.i]).norm();
-    worst = std::max(worst, (s.radius[p.i] + s.radius[p.j] - d) / std::min(s.radius[p.i], s.radius[p.j]));
-  }
-  for (std::size_t i = 0; i < s.size(); ++i)
-    for (int k = 0; k < 3; ++k) {
-      if (box.periodic[k])
-        continue;
-      worst = std::max(worst, (box.lo[k] + s.radius[i] - s.position[i][k]) / s.radius[i]);
-      worst = std::max(worst, (s.position[i][k] + s.radius[i] - box.hi[k]) / s.radius[i]);
-    }
-  return worst;
-}
-} // namespace
+using lbmix::particles::test::max_overlap;
 
 TEST(BedGenerator, BaseCaseBedIsAboutEightRadiiThickRandomPacking) {
   // 3600 spheres of radius 6 on the 360 x 360 floor of the tank (walls at -0.5 and 359.5).

@@ -5,6 +5,8 @@
 #include "particles/neighbour_search.hpp"
 #include "particles/placement.hpp"
 
+#include "test_util.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,23 +16,7 @@ namespace lp = lbmix::particles;
 using Eigen::Vector3d;
 
 namespace {
-// Largest overlap (over the smaller radius) between spheres and with walls, from a fresh search.
-double max_overlap(const lp::SphereSet& s, const lp::Box& box) {
-  lp::NeighbourSearch ns;
-  ns.build(s.position, s.radius, box, 0.0);
-  double worst = 0.0;
-  for (const auto& p : ns.pairs()) {
-    const double d = (s.position[p.j] + lp::NeighbourSearch::shift(p, box) - s.position[p.i]).norm();
-    worst = std::max(worst, (s.radius[p.i] + s.radius[p.j] - d) / std::min(s.radius[p.i], s.radius[p.j]));
-  }
-  for (std::size_t i = 0; i < s.size(); ++i)
-    for (int k = 0; k < 3; ++k)
-      if (!box.periodic[k]) {
-        worst = std::max(worst, (box.lo[k] + s.radius[i] - s.position[i][k]) / s.radius[i]);
-        worst = std::max(worst, (s.position[i][k] + s.radius[i] - box.hi[k]) / s.radius[i]);
-      }
-  return worst;
-}
+using lbmix::particles::test::max_overlap;
 
 lp::SphereSet random_gas(std::size_t n, double a, const lp::Box& box, std::uint64_t seed, bool spin = false) {
   lp::Random rng(seed);
