@@ -1,5 +1,5 @@
 #include "coupling/errors.hpp"
-#include "coupling/flat_json.hpp"
+#include "coupling/io/flat_json.hpp"
 #include "subcommands.hpp"
 
 #include <algorithm>

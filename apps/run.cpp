@@ -3,9 +3,9 @@
 // (coupling/case_config.hpp; every key in validation/cases/reference.toml). The case is read and
 // checked completely, and the Suspension built, before the output folder is created, so a bad
 // input (exit 2) never touches an earlier result.
-#include "coupling/case_config.hpp"
+#include "coupling/scenarios/case_config.hpp"
 #include "coupling/errors.hpp"
-#include "coupling/run_output.hpp"
+#include "coupling/scenarios/run_output.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>

@@ -1,7 +1,7 @@
 // `lbmix settle`: the single settling sphere of ten Cate et al. (2002), cases E1-E4.
 #include "coupling/errors.hpp"
-#include "coupling/flat_json.hpp"
-#include "coupling/settling.hpp"
+#include "coupling/io/flat_json.hpp"
+#include "coupling/scenarios/settling.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>

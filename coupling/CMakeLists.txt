@@ -2,24 +2,24 @@
 # validation references, and the time step that joins lbm, ibm and particles.
 lbmix_add_library(coupling
   SOURCES
-    src/checkpoint.cpp
-    src/config.cpp
+    src/io/checkpoint.cpp
+    src/io/config.cpp
     src/errors.cpp
-    src/flat_json.cpp
-    src/h5.cpp
-    src/output.cpp
-    src/output_folder.cpp
-    src/progress.cpp
-    src/reference.cpp
-    src/suspension.cpp
-    src/calibration.cpp
-    src/case_config.cpp
-    src/run_output.cpp
-    src/settling.cpp
-    src/timers.cpp
-    src/units.cpp
+    src/io/flat_json.cpp
+    src/io/h5.cpp
+    src/io/output.cpp
+    src/io/output_folder.cpp
+    src/run/progress.cpp
+    src/scenarios/reference.cpp
+    src/step/suspension.cpp
+    src/scenarios/calibration.cpp
+    src/scenarios/case_config.cpp
+    src/scenarios/run_output.cpp
+    src/scenarios/settling.cpp
+    src/run/timers.cpp
+    src/io/units.cpp
     src/version.cpp
-    src/xdmf.cpp
+    src/io/xdmf.cpp
   # HDF5 is public: h5.hpp exposes hid_t so that the time step can add datasets of its own.
   PUBLIC_DEPS lbmix::lbm lbmix::ibm lbmix::particles fmt::fmt HDF5::HDF5
   PRIVATE_DEPS tomlplusplus::tomlplusplus)

@@ -2,11 +2,11 @@
 // a full case parses to the right SuspensionConfig, reference.toml is exactly the defaults, every
 // kind of bad input is an InputError naming the key, overlaps name the spheres, and a tiny run
 // writes run.h5 / run.xdmf / summary.json / config.toml without ever overwriting an earlier one.
-#include "coupling/case_config.hpp"
-#include "coupling/config.hpp"
+#include "coupling/scenarios/case_config.hpp"
+#include "coupling/io/config.hpp"
 #include "coupling/errors.hpp"
-#include "coupling/h5.hpp"
-#include "coupling/run_output.hpp"
+#include "coupling/io/h5.hpp"
+#include "coupling/scenarios/run_output.hpp"
 #include "test_dir.hpp"
 
 #include <fstream>

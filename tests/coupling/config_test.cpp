@@ -1,4 +1,4 @@
-#include "coupling/config.hpp"
+#include "coupling/io/config.hpp"
 #include "coupling/errors.hpp"
 #include "test_dir.hpp"
 

@@ -1,6 +1,6 @@
-#include "coupling/checkpoint.hpp"
+#include "coupling/io/checkpoint.hpp"
 #include "coupling/errors.hpp"
-#include "coupling/output.hpp"
+#include "coupling/io/output.hpp"
 #include "coupling/version.hpp"
 #include "test_dir.hpp"
 

@@ -1,6 +1,6 @@
-#include "coupling/flat_json.hpp"
-#include "coupling/progress.hpp"
-#include "coupling/timers.hpp"
+#include "coupling/io/flat_json.hpp"
+#include "coupling/run/progress.hpp"
+#include "coupling/run/timers.hpp"
 
 #include <gtest/gtest.h>
 #include <sstream>

@@ -1,5 +1,5 @@
 #include "coupling/errors.hpp"
-#include "coupling/units.hpp"
+#include "coupling/io/units.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>

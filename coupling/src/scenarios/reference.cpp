@@ -1,4 +1,4 @@
-#include "coupling/reference.hpp"
+#include "coupling/scenarios/reference.hpp"
 
 #include <cmath>
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-#include "coupling/xdmf.hpp"
+#include "coupling/io/xdmf.hpp"
 
 #include <fmt/format.h>
 #include <fstream>

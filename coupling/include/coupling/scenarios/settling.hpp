@@ -5,7 +5,7 @@
 // The physical problem is converted to lattice units with the sphere diameter resolved by D cells
 // and the time step chosen for a lattice velocity of u_inf (Mach number control); it then runs the
 // coupled Suspension until the sphere rests on the floor.
-#include "coupling/units.hpp"
+#include "coupling/io/units.hpp"
 #include "ibm/kernel.hpp"
 #include "lbm/config.hpp"
 

@@ -1,4 +1,4 @@
-#include "coupling/checkpoint.hpp"
+#include "coupling/io/checkpoint.hpp"
 
 #include "coupling/errors.hpp"
 

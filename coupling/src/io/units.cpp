@@ -1,7 +1,7 @@
-#include "coupling/units.hpp"
+#include "coupling/io/units.hpp"
 
 #include "coupling/errors.hpp"
-#include "coupling/flat_json.hpp"
+#include "coupling/io/flat_json.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "coupling/timers.hpp"
+#include "coupling/run/timers.hpp"
 
-#include "coupling/flat_json.hpp"
+#include "coupling/io/flat_json.hpp"
 
 #include <algorithm>
 #include <fmt/format.h>

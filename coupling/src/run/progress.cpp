@@ -1,4 +1,4 @@
-#include "coupling/progress.hpp"
+#include "coupling/run/progress.hpp"
 
 #include <cmath>
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-#include "coupling/output.hpp"
+#include "coupling/io/output.hpp"
 
 #include "coupling/version.hpp"
 

@@ -27,7 +27,7 @@
 // Radii: markers sit on the input radius a_g; mass, buoyancy, collisions and lubrication use the
 // hydrodynamic radius a (Ladd 1994; the paper: a = 6 from a_g = 5.52 at nu = 0.003).
 // Units: lattice units throughout (dx = dt = 1, rho_f = 1).
-#include "coupling/timers.hpp"
+#include "coupling/run/timers.hpp"
 
 #include "ibm/direct_forcing.hpp"
 #include "ibm/rigid_bodies.hpp"

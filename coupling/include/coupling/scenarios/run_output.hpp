@@ -20,10 +20,10 @@
 // the output folder (never overwriting unless asked), writes config.toml, run.h5, run.xdmf and
 // summary.json, and steps with a progress line. A non-finite or runaway state (sphere or fluid,
 // checked every output step) throws NumericalError after summary.json records the failure.
-#include "coupling/case_config.hpp"
-#include "coupling/flat_json.hpp"
-#include "coupling/output.hpp"
-#include "coupling/suspension.hpp"
+#include "coupling/scenarios/case_config.hpp"
+#include "coupling/io/flat_json.hpp"
+#include "coupling/io/output.hpp"
+#include "coupling/step/suspension.hpp"
 
 #include <filesystem>
 #include <ostream>

@@ -1,6 +1,6 @@
-#include "coupling/config.hpp"
+#include "coupling/io/config.hpp"
 
-#include "coupling/flat_json.hpp"
+#include "coupling/io/flat_json.hpp"
 
 #include "coupling/errors.hpp"
 

@@ -1,4 +1,4 @@
-#include "coupling/flat_json.hpp"
+#include "coupling/io/flat_json.hpp"
 
 #include <cmath>
 #include <fmt/format.h>

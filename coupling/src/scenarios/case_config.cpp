@@ -1,6 +1,6 @@
-#include "coupling/case_config.hpp"
+#include "coupling/scenarios/case_config.hpp"
 
-#include "coupling/config.hpp"
+#include "coupling/io/config.hpp"
 #include "coupling/errors.hpp"
 
 #include "ibm/kernel.hpp"

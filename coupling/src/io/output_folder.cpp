@@ -1,4 +1,4 @@
-#include "coupling/output_folder.hpp"
+#include "coupling/io/output_folder.hpp"
 
 #include "coupling/errors.hpp"
 

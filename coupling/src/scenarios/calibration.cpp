@@ -1,8 +1,8 @@
-#include "coupling/calibration.hpp"
+#include "coupling/scenarios/calibration.hpp"
 
 #include "coupling/errors.hpp"
-#include "coupling/reference.hpp"
-#include "coupling/suspension.hpp"
+#include "coupling/scenarios/reference.hpp"
+#include "coupling/step/suspension.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "coupling/suspension.hpp"
+#include "coupling/step/suspension.hpp"
 
 #include "coupling/errors.hpp"
 

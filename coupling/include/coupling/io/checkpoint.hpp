@@ -5,7 +5,7 @@
 // read back only into the same type, so a restart is bitwise (style.md item 9: restart
 // equivalence). What goes in (populations, particle state, previous forces, impeller angle, step
 // counter, RNG state) is the time step's business; this is only the container.
-#include "coupling/h5.hpp"
+#include "coupling/io/h5.hpp"
 
 #include <cstdint>
 #include <filesystem>

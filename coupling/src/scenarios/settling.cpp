@@ -1,10 +1,10 @@
-#include "coupling/settling.hpp"
+#include "coupling/scenarios/settling.hpp"
 
-#include "coupling/calibration.hpp"
+#include "coupling/scenarios/calibration.hpp"
 #include "coupling/errors.hpp"
-#include "coupling/progress.hpp"
-#include "coupling/reference.hpp"
-#include "coupling/suspension.hpp"
+#include "coupling/run/progress.hpp"
+#include "coupling/scenarios/reference.hpp"
+#include "coupling/step/suspension.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -10,10 +10,10 @@
 //   /<points>/<step>/...    per-sphere state at output step <step> (zero-padded 6 digits):
 //                           position [n×3], and each attribute [n] or [n×3]; group attribute "time"
 //   /fields/<grid>/<step>/<name>   3-D block or slice [nz][ny][nx]; group attribute "time"
-#include "coupling/flat_json.hpp"
-#include "coupling/h5.hpp"
-#include "coupling/output_folder.hpp"
-#include "coupling/xdmf.hpp"
+#include "coupling/io/flat_json.hpp"
+#include "coupling/io/h5.hpp"
+#include "coupling/io/output_folder.hpp"
+#include "coupling/io/xdmf.hpp"
 
 #include <span>
 #include <string>

@@ -1,4 +1,4 @@
-#include "coupling/h5.hpp"
+#include "coupling/io/h5.hpp"
 
 #include "coupling/errors.hpp"
 

@@ -1,10 +1,10 @@
-#include "coupling/run_output.hpp"
+#include "coupling/scenarios/run_output.hpp"
 
 #include "coupling/errors.hpp"
-#include "coupling/output_folder.hpp"
-#include "coupling/progress.hpp"
-#include "coupling/timers.hpp"
-#include "coupling/units.hpp"
+#include "coupling/io/output_folder.hpp"
+#include "coupling/run/progress.hpp"
+#include "coupling/run/timers.hpp"
+#include "coupling/io/units.hpp"
 
 #include "particles/sphere_set.hpp"
 

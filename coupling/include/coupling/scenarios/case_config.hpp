@@ -11,8 +11,8 @@
 // with a wall, a wall velocity with a normal component or on a periodic face, a sphere
 // overlapping a wall or another sphere (naming both), a fixed sphere given a velocity, a driven
 // sphere that would run into a wall within the run. All problems come in one InputError.
-#include "coupling/suspension.hpp"
-#include "coupling/units.hpp"
+#include "coupling/step/suspension.hpp"
+#include "coupling/io/units.hpp"
 
 #include <filesystem>
 #include <optional>
