@@ -1,8 +1,8 @@
 // `lbmix calibrate`: the input radius a_g that gives a hydrodynamic radius A (Ladd 1994, the
 // paper's calibration against the Sangani-Acrivos simple-cubic drag).
-#include "coupling/scenarios/calibration.hpp"
 #include "coupling/errors.hpp"
 #include "coupling/io/flat_json.hpp"
+#include "coupling/scenarios/calibration.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>

@@ -36,8 +36,30 @@ void add_method_options(CLI::App* c, std::string& collision, std::string& kernel
 void apply_threads(int threads) {
   if (threads < 0)
     throw coupling::InputError(fmt::format("--threads = {}; accepted: 0 (default) or more", threads));
-  if (threads > 0)
+  if (threads > 0) {
+    const int cores = omp_get_num_procs();
+    if (threads > cores)
+      fmt::print(
+          stderr,
+          "lbmix: warning: --threads {} is more than the {} cores of this machine; the threads will share "
+          "them and every parallel region waits for the slowest (expect a run many times slower)\n",
+          threads, cores);
     omp_set_num_threads(threads);
+  }
+}
+
+int exit_code_for(const coupling::RunResult& r) {
+  switch (r.status) {
+  case coupling::RunStatus::Completed:
+  case coupling::RunStatus::Stopped:
+    return 0;
+  case coupling::RunStatus::Failed:
+    fmt::print(stderr, "lbmix: numerical failure: {}\n", r.message);
+    return 3;
+  case coupling::RunStatus::Interrupted:
+    return 128 + r.signal;
+  }
+  return 1;
 }
 
 void report_figures(const std::string& title, const std::vector<std::pair<std::string, double>>& figures,

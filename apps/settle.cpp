@@ -16,6 +16,7 @@ struct SettleOptions {
   std::string collision = "trt";
   std::string kernel = "roma3";
   double input_radius = 0;
+  bool calibrate_flag = false;
   int threads = 0;
   std::string json;
 };
@@ -37,10 +38,11 @@ void register_settle(CLI::App& app, Action& action) {
   c->add_option("--input-radius", o.input_radius,
                 "IB marker radius a_g [cells]; 0: a - radius-offset (calibrated offset)")
       ->capture_default_str();
-  c->add_option("--radius-offset", o.cfg.radius_offset, "a - a_g [cells] when --input-radius is 0")
-      ->capture_default_str();
-  c->add_flag("--calibrate-radius", o.cfg.calibrate_radius,
-              "Calibrate a_g at the case's lattice viscosity first (instead of --radius-offset)");
+  c->add_option("--radius-offset", o.cfg.radius_offset,
+                "a - a_g [cells] instead of the calibration (default: a_g calibrated at the case's lattice "
+                "viscosity, cached)");
+  c->add_flag("--calibrate-radius", o.calibrate_flag,
+              "Calibrate a_g at the case's lattice viscosity (the default)");
   add_method_options(c, o.collision, o.kernel);
   c->add_option("--ib-iterations", o.cfg.forcing_iterations, "Multi-direct forcing sweeps per step")
       ->capture_default_str();

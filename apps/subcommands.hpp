@@ -2,6 +2,8 @@
 // Each subcommand lives in its own file and registers itself on the command line here. The
 // registered callback runs after parsing and returns the process exit code (design.md: 0 success,
 // 2 bad input, 3 numerical failure).
+#include "coupling/run/driver.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
@@ -28,7 +30,13 @@ void check_json_path(const std::string& path);
 void add_method_options(CLI::App* c, std::string& collision, std::string& kernel);
 
 // --threads N: N > 0 sets the OpenMP thread count, 0 keeps the default; negative is bad input.
+// More threads than the machine's cores is accepted with a warning (they share the cores and every
+// parallel region waits for the slowest: many times slower).
 void apply_threads(int threads);
+
+// The exit code of a finished run: 0 completed (or stopped by a converged observer), 3 numerical
+// failure, 128 + the signal for a run interrupted by SIGINT/SIGTERM (after its checkpoint).
+int exit_code_for(const coupling::RunResult& r);
 
 // Prints figures as an aligned two-column table and, if json_path is not empty, writes them as a
 // flat JSON object (keys as given) together with `extra` string entries.

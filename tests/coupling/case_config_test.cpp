@@ -1,12 +1,12 @@
-// The `lbmix run` case file (coupling/case_config.hpp) and the run driver (run_output.hpp):
+// The `lbmix run` case file (coupling/case_config.hpp) and the run scenario (scenarios/box.hpp):
 // a full case parses to the right SuspensionConfig, reference.toml is exactly the defaults, every
 // kind of bad input is an InputError naming the key, overlaps name the spheres, and a tiny run
 // writes run.h5 / run.xdmf / summary.json / config.toml without ever overwriting an earlier one.
-#include "coupling/scenarios/case_config.hpp"
-#include "coupling/io/config.hpp"
 #include "coupling/errors.hpp"
+#include "coupling/io/config.hpp"
 #include "coupling/io/h5.hpp"
-#include "coupling/scenarios/run_output.hpp"
+#include "coupling/scenarios/box.hpp"
+#include "coupling/scenarios/case_config.hpp"
 #include "test_dir.hpp"
 
 #include <fstream>
@@ -368,10 +368,12 @@ body_force = [1e-5, 0, 0]
 [[spheres]]
 position = [7.5, 7.5, 7.5]
 radius = 3
+input_radius = 2.6
 motion = "fixed"
 [[spheres]]
 position = [7.5, 7.5, 14.5]
 radius = 2
+input_radius = 1.6
 density = 1.5
 [run]
 steps = 6
@@ -387,37 +389,38 @@ TEST(RunCase, WritesTheOutputFolder) {
   RunCaseOptions o;
   o.output = dir.path() / "out";
   o.json = dir.path() / "figures.json";
-  const auto json = run_case(c, o);
-  for (const char* f : {"run.h5", "run.xdmf", "summary.json", "config.toml"})
+  const auto res = run_case(c, o);
+  EXPECT_EQ(res.run.status, RunStatus::Completed);
+  for (const char* f : {"run.h5", "spheres.xdmf", "slice_z.xdmf", "fluid.xdmf", "summary.json", "config.toml",
+                        "checkpoint.h5"})
     EXPECT_TRUE(std::filesystem::exists(o.output / f)) << f;
   EXPECT_EQ(slurp(o.output / "summary.json"), slurp(o.json));
   EXPECT_EQ(slurp(o.output / "config.toml"), c.resolved_toml);
   const std::string summary = slurp(o.json);
-  for (const char* k :
-       {"\"steps\": 6", "\"status\": \"ok\"", "\"mlups\"", "\"time_fluid_s\"", "\"time_ibm_s\"",
-        "\"time_particles_s\"", "\"time_output_s\"", "\"sphere1_z\"", "\"sphere0_fx\""})
+  for (const char* k : {"\"steps\": 6", "\"status\": \"ok\"", "\"mlups\"", "\"time_fluid_s\"",
+                        "\"time_ibm_s\"", "\"time_particles_s\"", "\"time_ib_forcing_s\"",
+                        "\"time_observers_s\"", "\"sphere1_z\"", "\"sphere0_fx\""})
     EXPECT_TRUE(contains(summary, k)) << k << "\n" << summary;
 
   const auto h5 = H5File::open_read(o.output / "run.h5");
   EXPECT_EQ(h5.read_string_attribute("/", "config"), c.resolved_toml);
   EXPECT_FALSE(h5.read_string_attribute("/", "version").empty());
-  // Output at steps 0, 2, 4, 6: four rows; 20 columns per sphere row (step, t, 6 vectors).
+  // Output at steps 0, 2, 4, 6: four rows; 20 columns per sphere row (step, 6 vectors; no [units]).
   EXPECT_EQ(h5.dims("/series/global")[0], 4u);
-  EXPECT_EQ(h5.dims("/series/sphere_0000"), (std::vector<std::size_t>{4, 20}));
-  EXPECT_EQ(h5.dims("/series/sphere_0001"), (std::vector<std::size_t>{4, 20}));
-  EXPECT_EQ(h5.dims("/spheres/000006/ib_force"), (std::vector<std::size_t>{2, 3}));
-  // Slices at 0, 3, 6 (z plane 8: [nz=1][ny][nx]); the 3-D field at 0 and 6.
-  EXPECT_EQ(h5.dims("/fields/slice_z/000003/velocity_x"), (std::vector<std::size_t>{1, 16, 16}));
-  EXPECT_TRUE(h5.exists("/fields/slice_z/000006"));
-  EXPECT_EQ(h5.dims("/fields/fluid/000006/density"), (std::vector<std::size_t>{16, 16, 16}));
-  EXPECT_FALSE(h5.exists("/fields/fluid/000002"));
+  EXPECT_EQ(h5.dims("/series/sphere_000000"), (std::vector<std::size_t>{4, 19}));
+  EXPECT_EQ(h5.dims("/series/sphere_000001"), (std::vector<std::size_t>{4, 19}));
+  EXPECT_EQ(h5.dims("/spheres/0000000006/ib_force"), (std::vector<std::size_t>{2, 3}));
+  EXPECT_EQ(h5.read<std::int64_t>("/spheres/0000000006/motion", true), (std::vector<std::int64_t>{1, 0}));
+  // Slices at 0, 3, 6 (z plane 8: [nz=1][ny][nx][3]); the 3-D field at 0 and 6.
+  EXPECT_EQ(h5.dims("/fields/slice_z/0000000003/velocity"), (std::vector<std::size_t>{1, 16, 16, 3}));
+  EXPECT_TRUE(h5.exists("/fields/slice_z/0000000006"));
+  EXPECT_EQ(h5.dims("/fields/fluid/0000000006/density"), (std::vector<std::size_t>{16, 16, 16}));
+  EXPECT_FALSE(h5.exists("/fields/fluid/0000000002"));
   // The fixed sphere stays where it is, with zero velocity; the driving pushes it along +x.
-  const auto row = h5.read<double>("/series/sphere_0000");
-  EXPECT_EQ(row[3 * 20 + 2], 7.5);  // x at the last row
-  EXPECT_EQ(row[3 * 20 + 5], 0.0);  // ux
-  EXPECT_GT(row[3 * 20 + 11], 0.0); // fx: drag along the body force
-  const std::string xdmf = slurp(o.output / "run.xdmf");
-  EXPECT_TRUE(contains(xdmf, "slice_z") && contains(xdmf, "spheres") && contains(xdmf, "fluid")) << xdmf;
+  const auto row = h5.read<double>("/series/sphere_000000");
+  EXPECT_EQ(row[3 * 19 + 1], 7.5);  // x at the last row
+  EXPECT_EQ(row[3 * 19 + 4], 0.0);  // ux
+  EXPECT_GT(row[3 * 19 + 10], 0.0); // fx: drag along the body force
 }
 
 TEST(RunCase, NeverOverwritesAnEarlierRun) {
@@ -432,14 +435,15 @@ TEST(RunCase, NeverOverwritesAnEarlierRun) {
   EXPECT_EQ(slurp(out / "run.h5"), "earlier result");
   o.overwrite = true;
   c.run.steps = 1;
-  EXPECT_NO_THROW(run_case(c, o));
+  EXPECT_EQ(run_case(c, o).run.status, RunStatus::Completed);
   EXPECT_NE(slurp(out / "run.h5"), "earlier result");
+  EXPECT_FALSE(std::filesystem::exists(out / "previous_run")); // removed once the new run completed
 }
 
 TEST(RunCase, OverlapIsRejectedBeforeTheFolderIsCreated) {
   test::TempDir dir;
   auto c = read_case_string(tiny_case, "tiny.toml");
-  c.spheres[1].position = c.spheres[0].position; // bypass read_case: the Suspension must catch it
+  c.spheres[1].position = c.spheres[0].position; // bypass read_case: make_state must catch it
   RunCaseOptions o;
   o.output = dir.path() / "out";
   try {
@@ -451,20 +455,47 @@ TEST(RunCase, OverlapIsRejectedBeforeTheFolderIsCreated) {
   EXPECT_FALSE(std::filesystem::exists(o.output));
 }
 
-TEST(RunCase, RunawayFluidIsANumericalErrorRecordedInTheSummary) {
+TEST(RunCase, RunawayFluidIsCaughtAtTheCheckIntervalAndRecordedInTheSummary) {
   test::TempDir dir;
-  // A body force of 0.01 accelerates the fluid by 0.01 per step (periodic box, nothing resists):
-  // at the output of step 4 its speed is ~0.04, above max_fluid_speed = 0.02.
-  auto c = read_case_string("[domain]\nsize = [8, 8, 8]\n[fluid]\nbody_force = [0.01, 0, 0]\n"
-                            "[run]\nsteps = 10\noutput_interval = 4\nmax_fluid_speed = 0.02\n",
-                            "runaway.toml");
+  // A body force of 0.01 accelerates the fluid by 0.01 per step (periodic box, nothing resists): the
+  // check every 2 steps sees a speed above max_fluid_speed = 0.02 by step 4, whatever the output
+  // interval (no output before the end here).
+  auto c = read_case_string(
+      "[domain]\nsize = [8, 8, 8]\n[fluid]\nbody_force = [0.01, 0, 0]\n"
+      "[run]\nsteps = 1000\noutput_interval = 0\ncheck_interval = 2\nmax_fluid_speed = 0.02\n",
+      "runaway.toml");
   RunCaseOptions o;
   o.output = dir.path() / "out";
-  EXPECT_THROW(run_case(c, o), NumericalError);
+  const auto res = run_case(c, o);
+  EXPECT_EQ(res.run.status, RunStatus::Failed);
   const std::string summary = slurp(o.output / "summary.json");
   EXPECT_TRUE(contains(summary, "\"status\": \"numerical_failure\"")) << summary;
-  EXPECT_TRUE(contains(summary, "\"steps\": 4")) << summary;
+  EXPECT_TRUE(contains(summary, "\"steps\": 2") || contains(summary, "\"steps\": 4")) << summary;
   EXPECT_TRUE(contains(summary, "max_fluid_speed")) << summary;
+  EXPECT_FALSE(std::filesystem::exists(o.output / "checkpoint.h5")); // no checkpoint of a failed state
+}
+
+TEST(RunCase, ASphereWithoutInputRadiusGetsTheCalibratedOne) {
+  test::TempDir dir;
+  ::setenv("LBMIX_CACHE_DIR", dir.path().c_str(), 1);
+  auto c = read_case_string(
+      "[domain]\nsize = [16, 16, 16]\n[fluid]\ntau = 1.0\n[[spheres]]\nposition = [7.5, 7.5, "
+      "7.5]\nradius = 3\n",
+      "cal.toml");
+  complete_case(c, nullptr);
+  // A calibration at tau = 1 (box 12) gives a_g below a by a few tenths of a spacing.
+  EXPECT_GT(c.spheres[0].input_radius, 2.3);
+  EXPECT_LT(c.spheres[0].input_radius, 2.95);
+  EXPECT_EQ(c.suspension.lubrication_reference_radius, 3.0); // a0: the smallest radius
+  // A second case at the same viscosity takes it from the cache: the same value, at once.
+  auto d = read_case_string(
+      "[domain]\nsize = [20, 20, 20]\n[fluid]\ntau = 1.0\n[[spheres]]\nposition = [9.5, 9.5, "
+      "9.5]\nradius = 3\n",
+      "cal2.toml");
+  complete_case(d, nullptr);
+  EXPECT_EQ(d.spheres[0].input_radius, c.spheres[0].input_radius);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "calibrations.csv"));
+  ::unsetenv("LBMIX_CACHE_DIR");
 }
 
 } // namespace

@@ -1,5 +1,5 @@
-#include "coupling/io/config.hpp"
 #include "coupling/errors.hpp"
+#include "coupling/io/config.hpp"
 #include "test_dir.hpp"
 
 #include <fstream>

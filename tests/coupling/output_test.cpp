@@ -1,5 +1,5 @@
-#include "coupling/io/checkpoint.hpp"
 #include "coupling/errors.hpp"
+#include "coupling/io/checkpoint.hpp"
 #include "coupling/io/output.hpp"
 #include "coupling/version.hpp"
 #include "test_dir.hpp"
@@ -23,17 +23,21 @@ std::string slurp(const std::filesystem::path& p) {
 
 TEST(OutputFolder, CreatesMissingAndAcceptsEmpty) {
   test::TempDir dir;
-  const auto f = OutputFolder::create(dir.path() / "a" / "b", false);
-  EXPECT_TRUE(std::filesystem::is_directory(f.path()));
-  EXPECT_FALSE(f.reused());
-  EXPECT_NO_THROW(OutputFolder::create(dir.path() / "a" / "b", false)); // exists but empty
+  {
+    const auto f = OutputFolder::create(dir.path() / "a" / "b", false);
+    EXPECT_TRUE(std::filesystem::is_directory(f.path()));
+    EXPECT_FALSE(f.reused());
+  }
+  EXPECT_NO_THROW(
+      OutputFolder::create(dir.path() / "a" / "b", false)); // exists but empty (the lock file aside)
 }
 
-TEST(OutputFolder, RefusesNonEmptyAndLeavesFilesUntouched) {
+TEST(OutputFolder, RefusesNonEmptyAndOverwriteKeepsTheEarlierRunAside) {
   test::TempDir dir;
   const auto out = dir.path() / "out";
   std::filesystem::create_directories(out);
   std::ofstream(out / "run.h5") << "precious earlier result";
+  std::ofstream(out / "summary.json") << "{}";
   std::ofstream(out / "notes.txt") << "my notes";
   try {
     (void)OutputFolder::create(out, false);
@@ -43,15 +47,38 @@ TEST(OutputFolder, RefusesNonEmptyAndLeavesFilesUntouched) {
     EXPECT_NE(std::string(e.what()).find("--overwrite"), std::string::npos) << e.what();
   }
   EXPECT_EQ(slurp(out / "run.h5"), "precious earlier result");
-  EXPECT_EQ(slurp(out / "notes.txt"), "my notes");
-  // With overwrite: accepted, and nothing is deleted by the folder itself.
-  const auto f = OutputFolder::create(out, true);
-  EXPECT_TRUE(f.reused());
-  EXPECT_EQ(slurp(out / "notes.txt"), "my notes");
-  EXPECT_EQ(slurp(out / "run.h5"), "precious earlier result");
+  // With overwrite: the run's files move into previous_run/ (nothing truncated or deleted), the
+  // user's notes stay; discard_previous() (after a completed run) removes them.
+  {
+    const auto f = OutputFolder::create(out, true);
+    EXPECT_TRUE(f.reused());
+    EXPECT_FALSE(std::filesystem::exists(out / "run.h5"));
+    EXPECT_FALSE(std::filesystem::exists(out / "summary.json"));
+    EXPECT_EQ(slurp(out / "previous_run" / "run.h5"), "precious earlier result");
+    EXPECT_EQ(slurp(out / "notes.txt"), "my notes");
+    f.discard_previous();
+    EXPECT_FALSE(std::filesystem::exists(out / "previous_run"));
+  }
   // A regular file in the way is refused even with overwrite.
   std::ofstream(dir.path() / "file") << "x";
   EXPECT_THROW((void)OutputFolder::create(dir.path() / "file", true), InputError);
+}
+
+TEST(OutputFolder, AFolderBeingWrittenIsRefused) {
+  test::TempDir dir;
+  const auto out = dir.path() / "out";
+  const auto first = OutputFolder::create(out, false); // holds the lock
+  std::ofstream(out / "run.h5") << "live";
+  for (bool overwrite : {false, true}) {
+    try {
+      (void)OutputFolder::create(out, overwrite);
+      FAIL() << "a locked folder was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("being written by another run"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW((void)OutputFolder::open_existing(out), InputError);
+  EXPECT_EQ(slurp(out / "run.h5"), "live");
 }
 
 TEST(H5File, RoundTripThroughTheCApi) {
@@ -209,37 +236,8 @@ TEST(Checkpoint, UncommittedWriterKeepsThePreviousCheckpoint) {
   EXPECT_EQ(CheckpointReader(path).read<double>("a"), a);
 }
 
-TEST(Xdmf, IndexNamesTheDatasetsAndIsBalanced) {
-  XdmfIndex x("run.h5");
-  XdmfBlock b;
-  b.dims = {4, 3, 2};
-  b.center = Center::cell;
-  b.attributes.push_back({"rho", {"/fields/fluid/000000/rho"}, false, 4, false});
-  b.attributes.push_back(
-      {"velocity",
-       {"/fields/fluid/000000/u_x", "/fields/fluid/000000/u_y", "/fields/fluid/000000/u_z"},
-       true,
-       4});
-  x.add("fluid", 0.5, b);
-  XdmfPoints p{2, "/spheres/000000/position", 8, {{"radius", {"/spheres/000000/radius"}, false, 8, false}}};
-  p.attributes.push_back({"velocity", {"/spheres/000000/velocity"}, true, 8, false});
-  x.add("spheres", 0.5, p);
-  x.add("spheres", 1.0, XdmfPoints{0, "/spheres/000001/position", 8, {}}); // skipped: empty
-  const std::string s = x.text();
-  EXPECT_NE(s.find("run.h5:/fields/fluid/000000/rho"), std::string::npos) << s;
-  EXPECT_NE(s.find("run.h5:/fields/fluid/000000/u_z"), std::string::npos);
-  EXPECT_NE(s.find("run.h5:/spheres/000000/position"), std::string::npos);
-  EXPECT_NE(s.find("run.h5:/spheres/000000/velocity"), std::string::npos);
-  EXPECT_EQ(s.find("/spheres/000001/position"), std::string::npos);
-  EXPECT_NE(s.find("TopologyType=\"3DCoRectMesh\" Dimensions=\"3 4 5\""), std::string::npos) << s; // cells+1
-  EXPECT_NE(s.find("Dimensions=\"2 3 4 3\""), std::string::npos); // joined vector
-  EXPECT_NE(s.find("JOIN($0, $1, $2)"), std::string::npos);
-  EXPECT_NE(s.find("TopologyType=\"Polyvertex\" NumberOfElements=\"2\""), std::string::npos);
-  EXPECT_NE(s.find("CollectionType=\"Temporal\""), std::string::npos);
-  EXPECT_NE(s.find("Center=\"Cell\""), std::string::npos);
-  // Cell data: origin shifted by half a cell (z y x order).
-  EXPECT_NE(s.find(">-0.5 -0.5 -0.5</DataItem>"), std::string::npos) << s;
-  // Well-formed without a parser: every element that opens closes, in order.
+// Every element that opens closes, in order (well-formed without a parser).
+void expect_balanced(const std::string& s) {
   std::vector<std::string> stack;
   for (std::size_t pos = s.find('<'); pos != std::string::npos; pos = s.find('<', pos + 1)) {
     const std::size_t end = s.find('>', pos);
@@ -259,47 +257,153 @@ TEST(Xdmf, IndexNamesTheDatasetsAndIsBalanced) {
   EXPECT_TRUE(stack.empty());
 }
 
-TEST(RunOutput, WritesH5XdmfAndSummary) {
+TEST(Xdmf, GridsNameTheDatasetsWithVectorsAsOneDataset) {
+  XdmfBlock b;
+  b.dims = {4, 3, 2};
+  b.center = Center::cell;
+  b.attributes.push_back({"rho", "/fields/fluid/0000000000/rho", false, 4, false});
+  b.attributes.push_back({"velocity", "/fields/fluid/0000000000/velocity", true, 4, false});
+  const std::string g = xdmf_grid("fluid_0", 0.5, b, "run.h5");
+  EXPECT_NE(g.find("run.h5:/fields/fluid/0000000000/rho"), std::string::npos) << g;
+  EXPECT_NE(g.find("TopologyType=\"3DCoRectMesh\" Dimensions=\"3 4 5\""), std::string::npos) << g; // cells+1
+  EXPECT_NE(g.find("Dimensions=\"2 3 4 3\""), std::string::npos); // one vector
+  EXPECT_EQ(g.find("Function"), std::string::npos);               // no JOIN: ParaView's readers skip it
+  EXPECT_NE(g.find("Center=\"Cell\""), std::string::npos);
+  EXPECT_NE(g.find(">-0.5 -0.5 -0.5</DataItem>"), std::string::npos) << g; // origin shifted by half a cell
+  XdmfPoints p{
+      2, "/spheres/0000000000/position", 8, {{"radius", "/spheres/0000000000/radius", false, 8, false}}};
+  p.attributes.push_back({"id", "/spheres/0000000000/id", false, 8, true});
+  const std::string q = xdmf_grid("spheres_0", 0.5, p, "run.h5");
+  EXPECT_NE(q.find("TopologyType=\"Polyvertex\" NumberOfElements=\"2\""), std::string::npos) << q;
+  EXPECT_NE(q.find("NumberType=\"Int\""), std::string::npos) << q;
+  expect_balanced(g);
+  expect_balanced(q);
+}
+
+TEST(Xdmf, SeriesFileAppendsAndRewritesToTheSameText) {
+  test::TempDir dir;
+  XdmfBlock b;
+  b.dims = {2, 2, 2};
+  b.attributes.push_back({"rho", "/r", false, 4, false});
+  std::vector<std::string> grids;
+  XdmfSeriesFile f(dir.path() / "fluid.xdmf", "fluid");
+  EXPECT_FALSE(std::filesystem::exists(f.path())); // no file for an empty collection
+  for (int k = 0; k < 5; ++k) {
+    grids.push_back(xdmf_grid("fluid_" + std::to_string(k), k, b, "run.h5"));
+    f.append(grids.back());
+    const std::string text = slurp(f.path());
+    expect_balanced(text);
+    EXPECT_NE(text.find("CollectionType=\"Temporal\""), std::string::npos);
+  }
+  const std::string appended = slurp(f.path());
+  XdmfSeriesFile g(dir.path() / "other.xdmf", "fluid");
+  g.rewrite(grids);
+  EXPECT_EQ(slurp(g.path()), appended);
+  g.rewrite({grids[0], grids[1]}); // a resumed run drops later levels
+  EXPECT_EQ(g.levels(), 2u);
+  g.append(grids[2]);
+  XdmfSeriesFile h(dir.path() / "three.xdmf", "fluid");
+  h.rewrite({grids[0], grids[1], grids[2]});
+  EXPECT_EQ(slurp(g.path()), slurp(h.path()));
+}
+
+TEST(RunOutput, WritesH5XdmfAndSummaryWithUnits) {
   test::TempDir dir;
   const auto folder = OutputFolder::create(dir.path() / "run", false);
-  RunOutput out(folder, "[fluid]\nnu = 0.003\n");
+  const Units units(1e-3, 1e-4, 1000.0, 1e-6);
+  auto out = RunOutput::create(folder, units, {{"config", "[fluid]\nnu = 0.003\n"}});
   const std::array<std::size_t, 3> n{4, 3, 2};
   std::vector<float> ux(24), uy(24, 1.0f), uz(24, 2.0f), rho(24, 1.0f);
   std::iota(ux.begin(), ux.end(), 0.0f);
-  for (long long step = 0; step < 2; ++step) {
-    out.write_field<float>("fluid", step, 0.1 * step, XdmfBlock{n, {0, 0, 0}, {1, 1, 1}, Center::cell, {}},
-                           {{"rho", {rho}}, {"velocity", {ux, uy, uz}}});
+  for (long long step = 0; step < 3; ++step) {
+    out->write_field<float>(
+        "fluid", step, XdmfBlock{n, {0, 0, 0}, {1, 1, 1}, Center::cell, {}},
+        {{"rho", {rho}, Quantity::density}, {"velocity", {ux, uy, uz}, Quantity::velocity}}, true);
     const auto slice = extract_slice<float>(ux, n, 1, 1);
-    out.write_field<float>("slice_y1", step, 0.1 * step,
-                           XdmfBlock{{4, 1, 2}, {0, 1, 0}, {1, 1, 1}, Center::cell, {}}, {{"ux", {slice}}},
-                           Stored::as_is);
-    const std::vector<double> x{1, 2}, y{1, 1}, z{0.5, 1.5}, r{6, 7}, vx{0, 0}, vy{0, 0}, vz{-1, -2};
-    out.write_points("spheres", step, 0.1 * step, x, y, z, {{"radius", {r}}, {"velocity", {vx, vy, vz}}});
-    const std::vector<double> row{0.1 * static_cast<double>(step), 0.5};
-    out.append_series("scalars", row, "t_s,ke");
-    out.flush();
+    out->write_field<float>("slice_y", step, XdmfBlock{{4, 1, 2}, {0, 1, 0}, {1, 1, 1}, Center::cell, {}},
+                            {{"ux", {slice}, Quantity::velocity}}, false, Stored::as_is);
+    out->write_points("spheres", step, {1, 1, 0.5, 2, 1, 1.5},
+                      {{"radius", {6, 7}, 1, Quantity::length, false, ""},
+                       {"id", {10, 11}, 1, Quantity::dimensionless, true, ""},
+                       {"velocity", {0, 0, -1, 0, 0, -2}, 3, Quantity::velocity, false, ""}});
+    out->append_series("scalars", {double(step), 0.5}, "step,ke", {Quantity::time, Quantity::energy});
+    out->commit();
+    // After every commit run.h5 is a complete file holding this step (readers need no lock).
+    EXPECT_EQ(H5File::open_read(folder.file("run.h5")).dims("/series/scalars")[0], std::size_t(step + 1));
   }
   FlatJson j;
   j.set("mlups", 1.5);
-  out.write_summary(j);
+  out->write_summary(j);
   EXPECT_TRUE(std::filesystem::exists(folder.file("summary.json")));
-  const std::string xml = slurp(folder.file("run.xdmf"));
-  EXPECT_NE(xml.find("run.h5:/fields/fluid/000001/velocity_x"), std::string::npos) << xml;
-  EXPECT_NE(xml.find("run.h5:/spheres/000001/radius"), std::string::npos) << xml;
-  EXPECT_NE(xml.find("run.h5:/fields/slice_y1/000000/ux"), std::string::npos) << xml;
-  out.h5().flush();
-  const auto& h = out.h5();
+  for (const char* x : {"fluid.xdmf", "slice_y.xdmf", "spheres.xdmf"})
+    expect_balanced(slurp(folder.file(x)));
+  const std::string fx = slurp(folder.file("fluid.xdmf"));
+  EXPECT_NE(fx.find("fields/fluid_0000000002.h5:/velocity"), std::string::npos) << fx;
+  EXPECT_NE(slurp(folder.file("spheres.xdmf")).find("run.h5:/spheres/0000000001/radius"), std::string::npos);
+  const auto h = H5File::open_read(folder.file("run.h5"));
   EXPECT_EQ(h.read_string_attribute("/", "code_version"), version_string());
   EXPECT_EQ(h.read_string_attribute("/", "config"), "[fluid]\nnu = 0.003\n");
-  EXPECT_EQ(h.dims("/fields/fluid/000000/velocity_x"), (std::vector<std::size_t>{2, 3, 4}));
-  EXPECT_EQ(h.dims("/spheres/000001/velocity"), (std::vector<std::size_t>{2, 3}));
-  EXPECT_EQ(h.dims("/series/scalars"), (std::vector<std::size_t>{2, 2}));
-  const auto v = h.read<double>("/spheres/000001/velocity");
-  EXPECT_EQ(v[5], -2.0); // sphere 1, z component: interleaved from SoA
-  const auto s = h.read<float>("/fields/slice_y1/000000/ux");
+  // The 3-D field through the external link; vectors as [nz][ny][nx][3].
+  EXPECT_EQ(h.dims("/fields/fluid/0000000000/velocity"), (std::vector<std::size_t>{2, 3, 4, 3}));
+  EXPECT_EQ(h.read_string_attribute("/fields/fluid/0000000000/velocity", "units"), "lattice: dx/dt");
+  EXPECT_EQ(h.read_double_attribute("/fields/fluid/0000000000/velocity", "to_si"), 10.0); // dx/dt
+  EXPECT_EQ(h.read_string_attribute("/spheres/0000000001/radius", "units"), "lattice: dx");
+  EXPECT_EQ(h.read_string_attribute("/spheres/0000000001/radius", "si_units"), "m");
+  EXPECT_EQ(h.read_string_attribute("/series/scalars", "units"), "lattice: dt,lattice: rho_f dx^5/dt^2");
+  EXPECT_EQ(h.dims("/spheres/0000000001/velocity"), (std::vector<std::size_t>{2, 3}));
+  EXPECT_EQ(h.read<std::int64_t>("/spheres/0000000002/id", true), (std::vector<std::int64_t>{10, 11}));
+  const auto v = h.read<double>("/spheres/0000000001/velocity");
+  EXPECT_EQ(v[5], -2.0);
+  const auto s = h.read<float>("/fields/slice_y/0000000000/ux");
   // Plane y = 1 of ux = idx: x + 4*(1 + 3*z) -> {4,5,6,7,16,17,18,19}.
   EXPECT_EQ(s, (std::vector<float>{4, 5, 6, 7, 16, 17, 18, 19}));
-  EXPECT_EQ(h.read_double_attribute("/fields/fluid/000001", "time"), 0.1);
+  EXPECT_EQ(h.read_int_attribute("/fields/slice_y/0000000001", "step"), 1);
+  EXPECT_DOUBLE_EQ(h.read_double_attribute("/fields/slice_y/0000000001", "time_s"), 1e-4);
+}
+
+TEST(RunOutput, ResumeDropsWhatCameAfterTheCheckpointAndAppendsAsBefore) {
+  test::TempDir dir;
+  const auto path = dir.path() / "run";
+  auto write_step = [](RunOutput& o, long long step) {
+    std::vector<float> rho(8, float(step));
+    o.write_field<float>("fluid", step, XdmfBlock{{2, 2, 2}, {0, 0, 0}, {1, 1, 1}, Center::cell, {}},
+                         {{"rho", {rho}, Quantity::density}}, true);
+    o.write_points("spheres", step, {0, 0, double(step)}, {{"radius", {1}, 1, Quantity::length, false, ""}});
+    o.append_series("global", {double(step), 2.0 * double(step)}, "step,x",
+                    {Quantity::time, Quantity::length});
+    o.commit();
+  };
+  {
+    const auto folder = OutputFolder::create(path, false);
+    auto out = RunOutput::create(folder, std::nullopt, {});
+    for (long long k = 0; k <= 6; ++k)
+      write_step(*out, k);
+  }
+  const std::string straight = slurp(path / "spheres.xdmf");
+  // A run killed after step 6 whose checkpoint was at step 3: continue from there.
+  {
+    const auto folder = OutputFolder::open_existing(path);
+    auto out = RunOutput::resume(folder, std::nullopt, 3);
+    {
+      // (closed before the writes: one process cannot hold an HDF5 file open read-only and also
+      // write it, and the next commits recycle this file as the shadow)
+      const auto h = H5File::open_read(path / "run.h5");
+      EXPECT_EQ(h.dims("/series/global")[0], 4u);
+      EXPECT_FALSE(h.exists("/spheres/0000000004"));
+      EXPECT_FALSE(h.exists("/fields/fluid/0000000005"));
+    }
+    EXPECT_FALSE(std::filesystem::exists(path / "fields" / "fluid_0000000005.h5"));
+    EXPECT_TRUE(std::filesystem::exists(path / "fields" / "fluid_0000000003.h5"));
+    EXPECT_NE(slurp(path / "spheres.xdmf").find("spheres_3"), std::string::npos);
+    EXPECT_EQ(slurp(path / "spheres.xdmf").find("spheres_4"), std::string::npos);
+    for (long long k = 4; k <= 6; ++k)
+      write_step(*out, k);
+  }
+  EXPECT_EQ(slurp(path / "spheres.xdmf"), straight);
+  const auto h = H5File::open_read(path / "run.h5");
+  EXPECT_EQ(h.read<double>("/series/global"),
+            (std::vector<double>{0, 0, 1, 2, 2, 4, 3, 6, 4, 8, 5, 10, 6, 12}));
+  EXPECT_EQ(h.read<float>("/fields/fluid/0000000006/rho"), std::vector<float>(8, 6.0f));
 }
 
 } // namespace

@@ -20,6 +20,13 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// Writing the results failed (disk full, file size limit, permissions): what was written before
+// stays readable and the run can resume from its last checkpoint. Exit code 1.
+class OutputError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
 // Exit code for an exception escaping a subcommand: 2 for InputError, 3 for NumericalError,
 // 1 for anything else (a bug or an I/O failure that is not the user's input).
 int exit_code_for(const std::exception& e) noexcept;

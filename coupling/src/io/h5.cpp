@@ -37,6 +37,15 @@ hid_t check(hid_t id, std::string_view what, std::string_view object, const std:
   return id;
 }
 
+// File access without HDF5's file locks: the run's writer updates a shadow copy that readers do not
+// open, and a reader that still holds an earlier run.h5 (now recycled as the shadow) must not make
+// the writer fail (io/output.hpp). Readers of run.h5 then need no HDF5_USE_FILE_LOCKING either.
+H5Id access_plist() {
+  H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_file_locking(fapl.get(), false, true);
+  return fapl;
+}
+
 H5Id link_create_plist() {
   H5Id lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(lcpl.get(), 1);
@@ -78,7 +87,7 @@ H5File H5File::create(const std::filesystem::path& path) {
   // Our own messages name the file and object; HDF5's automatic error-stack printing would only
   // repeat them on stderr.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  H5Id f(H5Fcreate(path.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  H5Id f(H5Fcreate(path.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access_plist().get()), H5Fclose);
   if (!f.valid())
     throw std::runtime_error(fmt::format("cannot create HDF5 file '{}'", path.string()));
   return H5File(std::move(f), path);
@@ -89,10 +98,79 @@ H5File H5File::open_read(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw InputError(fmt::format("HDF5 file '{}' does not exist", path.string()));
-  H5Id f(H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  H5Id f(H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, access_plist().get()), H5Fclose);
   if (!f.valid())
     throw InputError(fmt::format("'{}' is not a readable HDF5 file", path.string()));
   return H5File(std::move(f), path);
+}
+
+H5File H5File::open_rw(const std::filesystem::path& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  H5Id f(H5Fopen(path.string().c_str(), H5F_ACC_RDWR, access_plist().get()), H5Fclose);
+  if (!f.valid())
+    throw std::runtime_error(fmt::format("cannot open HDF5 file '{}' for writing", path.string()));
+  return H5File(std::move(f), path);
+}
+
+bool H5File::has_attribute(std::string_view object, std::string_view name) const {
+  const std::string o = object.empty() ? "/" : std::string(object), n(name);
+  if (!exists(o))
+    return false;
+  return H5Aexists_by_name(file_.get(), o.c_str(), n.c_str(), H5P_DEFAULT) > 0;
+}
+
+namespace {
+herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* data) {
+  static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+  return 0;
+}
+} // namespace
+
+std::vector<std::string> H5File::children(std::string_view group) const {
+  std::vector<std::string> out;
+  const std::string g = group.empty() ? "/" : std::string(group);
+  if (!exists(g))
+    return out;
+  H5Id obj(check(H5Gopen2(file_.get(), g.c_str(), H5P_DEFAULT), "open group", g, path_), H5Gclose);
+  hsize_t idx = 0;
+  check(H5Literate(obj.get(), H5_INDEX_NAME, H5_ITER_INC, &idx, collect_name, &out), "list", g, path_);
+  return out;
+}
+
+bool H5File::is_group(std::string_view object) const {
+  const std::string o(object);
+  if (!exists(o))
+    return false;
+  H5L_info_t li;
+  if (H5Lget_info(file_.get(), o.c_str(), &li, H5P_DEFAULT) < 0 || li.type != H5L_TYPE_HARD)
+    return false;
+  H5O_info_t oi;
+  if (H5Oget_info_by_name2(file_.get(), o.c_str(), &oi, H5O_INFO_BASIC, H5P_DEFAULT) < 0)
+    return false;
+  return oi.type == H5O_TYPE_GROUP;
+}
+
+void H5File::link_external(std::string_view path_sv, std::string_view file, std::string_view target) {
+  const std::string p(path_sv), f(file), t(target.empty() ? "/" : std::string(target));
+  const auto lcpl = link_create_plist();
+  check(H5Lcreate_external(f.c_str(), t.c_str(), file_.get(), p.c_str(), lcpl.get(), H5P_DEFAULT),
+        "create external link", p, path_);
+}
+
+void H5File::remove(std::string_view path_sv) {
+  const std::string p(path_sv);
+  if (exists(p))
+    check(H5Ldelete(file_.get(), p.c_str(), H5P_DEFAULT), "delete", p, path_);
+}
+
+void H5File::truncate_rows(std::string_view path_sv, std::size_t rows) {
+  const std::string p(path_sv);
+  H5Id ds(check(H5Dopen2(file_.get(), p.c_str(), H5P_DEFAULT), "open", p, path_), H5Dclose);
+  auto d = dataset_dims(ds.get());
+  if (d.empty() || d[0] <= rows)
+    return;
+  d[0] = rows;
+  check(H5Dset_extent(ds.get(), d.data()), "shrink", p, path_);
 }
 
 bool H5File::exists(std::string_view object) const {
@@ -376,7 +454,7 @@ std::string step_group(std::string_view parent, long long index) {
   std::string p(parent);
   if (p.empty() || p.back() != '/')
     p += '/';
-  return fmt::format("{}{:06d}", p, index);
+  return fmt::format("{}{:010d}", p, index);
 }
 
 } // namespace lbmix::coupling

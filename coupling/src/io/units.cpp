@@ -65,6 +65,54 @@ std::string_view si_unit(Quantity q) {
     return "m^2/s";
   case Quantity::dynamic_viscosity:
     return "Pa s";
+  case Quantity::energy:
+    return "J";
+  case Quantity::power:
+    return "W";
+  case Quantity::angle:
+    return "rad";
+  case Quantity::dimensionless:
+    return "1";
+  }
+  return "?";
+}
+
+std::string_view lattice_unit(Quantity q) {
+  switch (q) {
+  case Quantity::length:
+    return "lattice: dx";
+  case Quantity::time:
+    return "lattice: dt";
+  case Quantity::frequency:
+    return "lattice: 1/dt";
+  case Quantity::velocity:
+    return "lattice: dx/dt";
+  case Quantity::acceleration:
+    return "lattice: dx/dt^2";
+  case Quantity::density:
+    return "lattice: rho_f";
+  case Quantity::mass:
+    return "lattice: rho_f dx^3";
+  case Quantity::force:
+    return "lattice: rho_f dx^4/dt^2";
+  case Quantity::torque:
+    return "lattice: rho_f dx^5/dt^2";
+  case Quantity::force_density:
+    return "lattice: rho_f dx/dt^2";
+  case Quantity::pressure:
+    return "lattice: rho_f dx^2/dt^2";
+  case Quantity::kinematic_viscosity:
+    return "lattice: dx^2/dt";
+  case Quantity::dynamic_viscosity:
+    return "lattice: rho_f dx^2/dt";
+  case Quantity::energy:
+    return "lattice: rho_f dx^5/dt^2";
+  case Quantity::power:
+    return "lattice: rho_f dx^5/dt^3";
+  case Quantity::angle:
+    return "rad";
+  case Quantity::dimensionless:
+    return "1";
   }
   return "?";
 }
@@ -151,6 +199,13 @@ double Units::scale(Quantity q) const {
     return dx * dx / dt;
   case Quantity::dynamic_viscosity:
     return rho * dx * dx / dt;
+  case Quantity::energy:
+    return rho * dx * dx * dx * dx * dx / (dt * dt);
+  case Quantity::power:
+    return rho * dx * dx * dx * dx * dx / (dt * dt * dt);
+  case Quantity::angle:
+  case Quantity::dimensionless:
+    return 1.0;
   }
   return 1.0;
 }

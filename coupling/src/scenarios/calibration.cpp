@@ -1,8 +1,9 @@
 #include "coupling/scenarios/calibration.hpp"
 
 #include "coupling/errors.hpp"
+#include "coupling/run/driver.hpp"
 #include "coupling/scenarios/reference.hpp"
-#include "coupling/step/suspension.hpp"
+#include "coupling/step/stages.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -29,6 +30,48 @@ double hydrodynamic_radius(double drag, double U, double nu, int box) {
 double drag_coefficient(const DragRunResult& r, double a, double nu) {
   return r.drag / (6 * M_PI * nu * a * r.superficial_velocity);
 }
+
+namespace {
+
+// Samples the superficial velocity U = (1/N^3) sum rho u every `interval` steps and stops the run
+// once the Aitken-extrapolated U changes by less than `tolerance` (relative) between samples.
+class DragConvergence final : public Observer {
+public:
+  DragConvergence(long long interval, double tolerance, double cells, std::ostream* log)
+      : interval_(interval), tolerance_(tolerance), cells_(cells), log_(log) {}
+  std::string name() const override { return "drag_convergence"; }
+  ObserverAction on_step(SystemState& s, const StepReport&, const StepPhase& p) override {
+    if (p.initial || p.step % interval_ != 0)
+      return ObserverAction::Continue;
+    u_.push_back(s.fluid->total_momentum()[0] / cells_);
+    if (!std::isfinite(u_.back()))
+      throw NumericalError("calibration run diverged (non-finite velocity)");
+    if (u_.size() < 3)
+      return ObserverAction::Continue;
+    const double u1 = u_[u_.size() - 3], u2 = u_[u_.size() - 2], u3 = u_[u_.size() - 1];
+    const double d1 = u2 - u1, d2 = u3 - u2;
+    const bool geometric = d1 != 0.0 && d2 / d1 > 0.0 && d2 / d1 < 0.95;
+    extrap_ = geometric ? u3 - d2 * d2 / (d2 - d1) : u3;
+    if (std::abs(d2) < tolerance_ * std::abs(u3) * 1e-3)
+      extrap_ = u3; // converged directly
+    if (log_)
+      *log_ << fmt::format("    step {:>8d}  U = {:.8e}  extrapolated {:.8e}\n", p.step, u3, extrap_);
+    const bool done =
+        std::isfinite(prev_extrap_) && std::abs(extrap_ - prev_extrap_) < tolerance_ * std::abs(extrap_);
+    prev_extrap_ = extrap_;
+    return done ? ObserverAction::Stop : ObserverAction::Continue;
+  }
+  double superficial_velocity() const { return extrap_; }
+
+private:
+  long long interval_;
+  double tolerance_, cells_;
+  std::ostream* log_;
+  std::vector<double> u_;
+  double prev_extrap_ = NAN, extrap_ = NAN;
+};
+
+} // namespace
 
 DragRunResult run_drag(const DragRunConfig& cfg) {
   if (cfg.box < 8 || cfg.box > 512)
@@ -59,40 +102,30 @@ DragRunResult run_drag(const DragRunConfig& cfg) {
   s.radius = s.input_radius = cfg.input_radius;
   s.density = 1.0;
   s.motion = SphereMotion::Fixed;
-  Suspension sim(sc, {s});
+  SystemState state = make_state(sc, {s});
+  TimeStep step = make_coupled_step(state);
 
   // Samples of U a quarter of the slowest viscous decay time apart; Aitken's delta-squared
   // extrapolation of three samples removes the dominant exponential transient.
   const long long interval = std::max<long long>(20, std::llround(N * N / (4 * M_PI * M_PI * nu) / 4));
-  std::vector<double> u;
-  double prev_extrap = NAN, extrap = NAN;
-  DragRunResult r;
   const double cells = double(N) * N * N;
-  while (r.steps < cfg.max_steps) {
-    for (long long k = 0; k < interval; ++k)
-      sim.step();
-    r.steps += interval;
-    u.push_back(sim.lattice().total_momentum()[0] / cells);
-    if (!std::isfinite(u.back()))
-      throw NumericalError("calibration run diverged (non-finite velocity)");
-    if (u.size() >= 3) {
-      const double u1 = u[u.size() - 3], u2 = u[u.size() - 2], u3 = u[u.size() - 1];
-      const double d1 = u2 - u1, d2 = u3 - u2;
-      const bool geometric = d1 != 0.0 && d2 / d1 > 0.0 && d2 / d1 < 0.95;
-      extrap = geometric ? u3 - d2 * d2 / (d2 - d1) : u3;
-      if (std::abs(d2) < cfg.tolerance * std::abs(u3) * 1e-3)
-        extrap = u3; // converged directly
-      if (cfg.log)
-        *cfg.log << fmt::format("    step {:>8d}  U = {:.8e}  extrapolated {:.8e}\n", r.steps, u3, extrap);
-      if (std::isfinite(prev_extrap) && std::abs(extrap - prev_extrap) < cfg.tolerance * std::abs(extrap))
-        break;
-      prev_extrap = extrap;
-    }
-  }
-  r.superficial_velocity = extrap;
+  DragConvergence conv(interval, cfg.tolerance, cells, cfg.log);
+  DriverConfig dc;
+  dc.steps = (cfg.max_steps + interval - 1) / interval * interval;
+  dc.log = cfg.log;
+  dc.progress_interval_s = 30;
+  dc.handle_signals = false;
+  RunDriver driver(state, step, dc);
+  driver.add(conv);
+  const auto res = driver.run();
+  if (res.status == RunStatus::Failed)
+    throw NumericalError(res.message);
+  DragRunResult r;
+  r.steps = state.step;
+  r.superficial_velocity = conv.superficial_velocity();
   r.drag = f * cells;
-  r.drag_ib = sim.ib_force()[0][0];
-  r.no_slip_error_max = sim.last_report().no_slip.max;
+  r.drag_ib = state.ib_force[0][0];
+  r.no_slip_error_max = step.last_report().no_slip.max;
   r.hydrodynamic_radius = hydrodynamic_radius(r.drag, r.superficial_velocity, nu, N);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

@@ -1,7 +1,7 @@
 #include "coupling/scenarios/case_config.hpp"
 
-#include "coupling/io/config.hpp"
 #include "coupling/errors.hpp"
+#include "coupling/io/config.hpp"
 
 #include "ibm/kernel.hpp"
 
@@ -225,6 +225,13 @@ void read_run(ConfigReader& r, CaseConfig& c) {
   rc.progress_interval_s = r.get_double("run.progress_interval_s", def.progress_interval_s, 0.0, 1e6, "s");
   rc.max_fluid_speed =
       r.get_double("run.max_fluid_speed", def.max_fluid_speed, 0.01, 10.0, "lattice velocity");
+  rc.check_interval =
+      r.get_int("run.check_interval", def.check_interval, 0, big, "time steps (0: at checkpoints)");
+  rc.checkpoint_interval = r.get_int("run.checkpoint_interval", def.checkpoint_interval, 0, big,
+                                     "time steps (0: none by step count)");
+  rc.checkpoint_wall_interval_s =
+      r.get_double("run.checkpoint_wall_interval_s", def.checkpoint_wall_interval_s, 0.0, 1e9,
+                   "wall seconds (0: none by time)");
 }
 
 void read_units(ConfigReader& r, CaseConfig& c) {
@@ -244,6 +251,41 @@ void read_units(ConfigReader& r, CaseConfig& c) {
 }
 
 } // namespace
+
+std::string case_identity(const std::string& toml) {
+  // Drops the [run] keys that a continuation may change; everything else must match.
+  static const char* const kFree[] = {"steps", "checkpoint_interval", "checkpoint_wall_interval_s",
+                                      "progress_interval_s"};
+  std::string out, section;
+  std::size_t pos = 0;
+  while (pos < toml.size()) {
+    auto end = toml.find('\n', pos);
+    if (end == std::string::npos)
+      end = toml.size();
+    const std::string line = toml.substr(pos, end - pos);
+    pos = end + 1;
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#')
+      continue;
+    if (line[first] == '[') {
+      section = line.substr(first);
+      out += line + "\n";
+      continue;
+    }
+    bool skip = false;
+    if (section == "[run]")
+      for (const char* k : kFree) {
+        const std::string key(k);
+        if (line.compare(first, key.size(), key) == 0) {
+          const auto after = line.find_first_not_of(" \t", first + key.size());
+          skip = after != std::string::npos && line[after] == '=';
+        }
+      }
+    if (!skip)
+      out += line + "\n";
+  }
+  return out;
+}
 
 std::string_view face_key(int face) {
   if (face < 0 || face > 5)

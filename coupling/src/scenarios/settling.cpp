@@ -1,10 +1,11 @@
 #include "coupling/scenarios/settling.hpp"
 
-#include "coupling/scenarios/calibration.hpp"
 #include "coupling/errors.hpp"
+#include "coupling/run/driver.hpp"
 #include "coupling/run/progress.hpp"
+#include "coupling/scenarios/radius_calibration.hpp"
 #include "coupling/scenarios/reference.hpp"
-#include "coupling/step/suspension.hpp"
+#include "coupling/step/stages.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -24,6 +25,53 @@ double default_end_time(std::string_view name) {
     return 2.2;
   return 1.8;
 }
+// Per step: the gap to the floor and the settling velocity (u > 0 downward), their extremes and a
+// sampled time series.
+class SettlingRecorder final : public Observer {
+public:
+  SettlingRecorder(SettlingResult& r, const Units& units, double d, long long every, long long steps)
+      : r_(r), units_(units), d_(d), every_(every), steps_(steps) {
+    r_.min_gap_m = 1e300;
+  }
+  std::string name() const override { return "settling"; }
+  ObserverAction on_step(SystemState& s, const StepReport&, const StepPhase& ph) override {
+    if (ph.initial)
+      return ObserverAction::Continue;
+    const long long n = ph.step;
+    const auto& p = s.spheres.position[0];
+    const auto& v = s.spheres.velocity[0];
+    const double floor_z = -0.5;
+    const double gap = units_.length_si(p[2] - r_.radius - floor_z);
+    const double u = -units_.velocity_si(v[2]);
+    if (!std::isfinite(gap) || !std::isfinite(u))
+      throw NumericalError(fmt::format("settling run diverged at step {}", n));
+    r_.min_gap_m = std::min(r_.min_gap_m, gap);
+    if (u > r_.u_max_m_s) {
+      r_.u_max_m_s = u;
+      r_.t_u_max_s = units_.time_si(double(n));
+    }
+    if (gap < 0.05 * d_)
+      reached_floor_ = true;
+    if (reached_floor_)
+      r_.max_rebound_m_s = std::max(r_.max_rebound_m_s, -u);
+    if (n % every_ == 0 || n == steps_) {
+      r_.t_s.push_back(units_.time_si(double(n)));
+      r_.gap_m.push_back(gap);
+      r_.u_m_s.push_back(u);
+    }
+    r_.final_gap_m = gap;
+    r_.final_u_m_s = u;
+    return ObserverAction::Continue;
+  }
+
+private:
+  SettlingResult& r_;
+  const Units& units_;
+  double d_;
+  long long every_, steps_;
+  bool reached_floor_ = false;
+};
+
 } // namespace
 
 SettlingResult run_settling(const SettlingConfig& cfg) {
@@ -53,20 +101,19 @@ SettlingResult run_settling(const SettlingConfig& cfg) {
   r.tau = units.tau();
   r.nu_lattice = units.nu_lattice();
   r.radius = 0.5 * cfg.diameter_cells;
-  r.input_radius = cfg.input_radius.value_or(r.radius - cfg.radius_offset);
-  if (cfg.calibrate_radius && !cfg.input_radius) {
-    CalibrationConfig cc;
-    cc.target_radius = r.radius;
-    cc.run.box = int(std::lround(4 * r.radius));
-    cc.run.nu = r.nu_lattice;
-    cc.run.collision = cfg.collision;
-    cc.run.kernel = cfg.kernel;
-    cc.run.forcing_iterations = cfg.forcing_iterations;
-    cc.run.input_radius = r.input_radius;
-    if (cfg.log)
-      *cfg.log << fmt::format("calibrating the input radius for a = {} at nu = {:.5f} (box {}) ...\n",
-                              r.radius, r.nu_lattice, cc.run.box);
-    r.input_radius = calibrate(cc).input_radius;
+  if (cfg.input_radius)
+    r.input_radius = *cfg.input_radius;
+  else if (cfg.radius_offset)
+    r.input_radius = r.radius - *cfg.radius_offset;
+  else {
+    // Calibrated at the case's own lattice viscosity (the offset a - a_g depends on it).
+    RadiusCalibrationKey key;
+    key.radius = r.radius;
+    key.nu = r.nu_lattice;
+    key.kernel = cfg.kernel;
+    key.forcing_iterations = cfg.forcing_iterations;
+    key.collision = cfg.collision;
+    r.input_radius = calibrated_input_radius(key, cfg.log);
   }
   r.u_max_experiment_m_s = tc->u_max;
   r.reynolds = tc->reynolds;
@@ -92,63 +139,43 @@ SettlingResult run_settling(const SettlingConfig& cfg) {
   s.radius = r.radius;
   s.input_radius = r.input_radius;
   s.density = reference::ten_cate_sphere_density / rho_f;
-  Suspension sim(sc, {s});
+  SystemState state = make_state(sc, {s});
+  TimeStep step = make_coupled_step(state);
 
   if (cfg.log) {
     units.print_table(*cfg.log, FlowScale{"d", d, "u_inf", tc->u_terminal});
     *cfg.log << fmt::format(
         "ten Cate {}: {} x {} x {} cells, a = {} (input radius {:.3f}), tau = {:.4f}, g = {:.3e}\n",
         cfg.case_name, r.cells[0], r.cells[1], r.cells[2], r.radius, r.input_radius, r.tau, -sc.gravity[2]);
+    step.describe(*cfg.log);
   }
   const double end_time = cfg.end_time_s > 0 ? cfg.end_time_s : default_end_time(cfg.case_name);
   const long long steps = std::llround(end_time / dt);
   const long long every = std::max<long long>(1, steps / std::max(1, cfg.samples));
-  Progress progress(cfg.log, steps, double(sim.lattice().cells()), 15.0);
-  const double floor_z = -0.5;
-  bool reached_floor = false;
-  r.min_gap_m = 1e300;
-  for (long long n = 1; n <= steps; ++n) {
-    sim.step();
-    const auto& p = sim.spheres().position[0];
-    const auto& v = sim.spheres().velocity[0];
-    const double gap = units.length_si(p[2] - r.radius - floor_z);
-    const double u = -units.velocity_si(v[2]);
-    if (!std::isfinite(gap) || !std::isfinite(u))
-      throw NumericalError(fmt::format("settling run diverged at step {}", n));
-    r.min_gap_m = std::min(r.min_gap_m, gap);
-    if (u > r.u_max_m_s) {
-      r.u_max_m_s = u;
-      r.t_u_max_s = n * dt;
-    }
-    if (gap < 0.05 * d)
-      reached_floor = true;
-    if (reached_floor)
-      r.max_rebound_m_s = std::max(r.max_rebound_m_s, -u);
-    if (n % every == 0 || n == steps) {
-      r.t_s.push_back(n * dt);
-      r.gap_m.push_back(gap);
-      r.u_m_s.push_back(u);
-    }
-    progress.update(n, n * dt);
-    r.final_gap_m = gap;
-    r.final_u_m_s = u;
-  }
-  r.steps = steps;
+  SettlingRecorder rec(r, units, d, every, steps);
+  DriverConfig dc;
+  dc.steps = steps;
+  dc.log = cfg.log;
+  dc.progress_interval_s = 15;
+  dc.sim_time = [dt](long long n) { return double(n) * dt; };
+  dc.time_unit = "s";
+  RunDriver driver(state, step, dc);
+  driver.add(rec);
+  const auto res = driver.run();
+  if (res.status == RunStatus::Failed)
+    throw NumericalError(res.message);
+  if (res.status == RunStatus::Interrupted)
+    throw NumericalError(fmt::format("interrupted by signal {} at step {}", res.signal, state.step));
+  r.steps = state.step;
   r.u_max_rel_error = std::abs(r.u_max_m_s / r.u_max_experiment_m_s - 1.0);
   r.reynolds_simulated = rho_f * r.u_max_m_s * d / tc->fluid_viscosity;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.mlups = double(sim.lattice().cells()) * steps / r.wall_s * 1e-6;
-  const auto& tm = sim.timers();
-  for (std::size_t k = 0; k < tm.size(); ++k) {
-    if (tm.name(k) == "fluid")
-      r.time_fluid_s = tm.seconds(k);
-    if (tm.name(k) == "ibm")
-      r.time_ibm_s = tm.seconds(k);
-    if (tm.name(k) == "particles")
-      r.time_particles_s = tm.seconds(k);
-  }
+  r.mlups = double(state.fluid->cells()) * double(r.steps) / r.wall_s * 1e-6;
+  r.time_fluid_s = step.group_seconds("fluid");
+  r.time_ibm_s = step.group_seconds("ibm");
+  r.time_particles_s = step.group_seconds("particles");
   if (cfg.log)
-    tm.print(*cfg.log, r.wall_s);
+    step.timers().print(*cfg.log, r.wall_s);
   return r;
 }
 

@@ -87,6 +87,13 @@ public:
   // Sum over cells of rho u (u including the half force), thread-count independent.
   std::array<double, 3> total_momentum() const;
 
+  // Checkpoint access (bitwise restart): the stored array of population slot `slot` (cells()
+  // values, AA layout at the current parity, so meaningful together with time()), and setting
+  // the step count that stored arrays belong to after writing them back.
+  Real* storage(int slot) { return f_.data() + static_cast<std::size_t>(slot) * stride_; }
+  const Real* storage(int slot) const { return f_.data() + static_cast<std::size_t>(slot) * stride_; }
+  void set_time(long long t) { time_ = t; }
+
   // Bytes this lattice allocated, and the bytes per cell a configuration needs.
   std::size_t memory_bytes() const;
   static double bytes_per_cell(const LatticeConfig& cfg);

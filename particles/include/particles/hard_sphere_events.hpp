@@ -43,6 +43,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace lbmix::particles {
@@ -80,6 +81,12 @@ public:
   const Box& box() const { return box_; }
   const EventConfig& config() const { return cfg_; }
   void set_model(const CollisionModel& m) { cfg_.model = m; }
+
+  // The only state carried from one step to the next: per sphere the time of its last event,
+  // relative to the start of the next step (the TC window, -infinity if none). For checkpoints;
+  // set_last_event_times() before the first step of a resumed run.
+  const std::vector<double>& last_event_times() const { return last_event_t_; }
+  void set_last_event_times(std::vector<double> t) { last_event_t_ = std::move(t); }
 
 private:
   struct Event {

@@ -47,6 +47,8 @@ public:
   // Opens an existing file read-only; throws InputError naming the file if it is missing or not
   // HDF5 (a checkpoint or result given by the user).
   static H5File open_read(const std::filesystem::path& path);
+  // Opens an existing file for reading and writing; throws std::runtime_error naming the file.
+  static H5File open_rw(const std::filesystem::path& path);
 
   hid_t id() const { return file_.get(); }
   const std::filesystem::path& path() const { return path_; }
@@ -85,6 +87,17 @@ public:
 
   // Shape of a dataset.
   std::vector<std::size_t> dims(std::string_view path) const;
+  bool has_attribute(std::string_view object, std::string_view name) const;
+  // Names of the links in group `group` (datasets, groups, external links), in name order.
+  std::vector<std::string> children(std::string_view group) const;
+  bool is_group(std::string_view object) const;
+  // An external link `path` -> object `target` ("/" for the root) of the file `file` (a path
+  // relative to this file's folder, as HDF5 resolves it), so that h5py finds the object here.
+  void link_external(std::string_view path, std::string_view file, std::string_view target);
+  // Removes the link `path` (the object's space is not reclaimed). Nothing if absent.
+  void remove(std::string_view path);
+  // Shrinks the extendible dataset `path` to its first `rows` entries along its first axis.
+  void truncate_rows(std::string_view path, std::size_t rows);
   // Reads a whole dataset converted to T. With `exact_type`, throws InputError unless the stored
   // type is exactly T (no conversion: checkpoints must round-trip bit for bit).
   template <class T>
@@ -101,8 +114,8 @@ private:
   std::filesystem::path path_;
 };
 
-// "/parent/000042": the group of output step `index` under `parent` (zero-padded, so that
-// h5ls and h5py list steps in order).
+// "/parent/0000000042": the group of output step `index` under `parent`, zero-padded to ten
+// digits so that h5ls and h5py list steps in order up to 10^10 steps.
 std::string step_group(std::string_view parent, long long index);
 
 } // namespace lbmix::coupling

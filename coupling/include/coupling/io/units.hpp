@@ -47,9 +47,17 @@ enum class Quantity {
   pressure,            // Pa             ρΔx²/Δt²  (also stress)
   kinematic_viscosity, // m²/s           Δx²/Δt
   dynamic_viscosity,   // Pa s           ρΔx²/Δt
+  energy,              // J              ρΔx⁵/Δt²
+  power,               // W              ρΔx⁵/Δt³
+  angle,               // rad            1 (the same in both)
+  dimensionless,       // 1              1
 };
 // SI unit symbol of a quantity, e.g. "m/s".
 std::string_view si_unit(Quantity q);
+// The lattice unit of a quantity as written in output files' `units` attributes, e.g.
+// "lattice: dx/dt" (dx, dt the lattice spacing and time step, rho_f the fluid density), and "1"
+// for a dimensionless quantity.
+std::string_view lattice_unit(Quantity q);
 
 // One row of the start-up table: the quantity, its SI value and unit, and its lattice value.
 // Dimensionless rows have si == lattice and an empty unit.

@@ -11,8 +11,8 @@
 // with a wall, a wall velocity with a normal component or on a periodic face, a sphere
 // overlapping a wall or another sphere (naming both), a fixed sphere given a velocity, a driven
 // sphere that would run into a wall within the run. All problems come in one InputError.
-#include "coupling/step/suspension.hpp"
 #include "coupling/io/units.hpp"
+#include "coupling/step/system_state.hpp"
 
 #include <filesystem>
 #include <optional>
@@ -26,15 +26,18 @@ class ConfigReader;
 
 // [run]: how long, and what is written when. Intervals are in time steps; 0 switches an output off.
 struct RunControl {
-  long long steps = 1000;           // time steps to run
-  long long output_interval = 100;  // sphere snapshots, per-sphere and global series
-  long long slice_interval = 100;   // 2-D velocity slice (default: output_interval)
-  long long field_interval = 0;     // full 3-D velocity and density (float32); 0: none
-  int slice_axis = 1;               // normal of the slice plane: 0 = x, 1 = y, 2 = z
-  int slice_index = 0;              // node index of the plane along slice_axis (default: the middle)
-  long long sphere_series_max = 64; // per-sphere time series /series/sphere_<i> for up to this many
-  double progress_interval_s = 10;  // wall seconds between progress lines
-  double max_fluid_speed = 0.5;     // |u| above this at an output step is an instability (exit 3)
+  long long steps = 1000;            // time steps to run
+  long long output_interval = 100;   // sphere snapshots, per-sphere and global series
+  long long slice_interval = 100;    // 2-D velocity slice (default: output_interval)
+  long long field_interval = 0;      // full 3-D velocity and density (float32); 0: none
+  int slice_axis = 1;                // normal of the slice plane: 0 = x, 1 = y, 2 = z
+  int slice_index = 0;               // node index of the plane along slice_axis (default: the middle)
+  long long sphere_series_max = 64;  // per-sphere time series /series/sphere_<i> for up to this many
+  double progress_interval_s = 10;   // wall seconds between progress lines
+  double max_fluid_speed = 0.5;      // |u| above this is an instability (exit 3)
+  long long check_interval = 50;     // time steps between fluid stability checks (0: at checkpoints only)
+  long long checkpoint_interval = 0; // time steps between checkpoints (0: none by step count)
+  double checkpoint_wall_interval_s = 1800; // wall seconds between checkpoints (0: none by time)
 };
 
 struct CaseConfig {
@@ -45,6 +48,10 @@ struct CaseConfig {
   std::string source;         // the case file (or source name)
   std::string resolved_toml;  // every key with its effective value (ConfigReader::resolved_toml)
 };
+
+// What a checkpoint of this case must match to be resumed: the resolved case without the keys that
+// may change between a run and its continuation ([run] steps, checkpoint and progress intervals).
+std::string case_identity(const std::string& resolved_toml);
 
 // Reads the case from `reader` and calls reader.finish(): throws InputError listing every
 // problem (unknown keys included). On return every value is checked.

@@ -21,11 +21,11 @@ struct SettlingConfig {
   double diameter_cells = 16;         // D = d / dx (hydrodynamic diameter)
   double u_lattice = 0.03;            // lattice velocity of the case's u_inf: dt = u_lattice dx / u_inf
   double tau_max = 1.0;               // cap on tau (smaller dt where u_lattice would give a larger one)
-  std::optional<double> input_radius; // a_g in cells; default: a - offset (radius_offset)
-  double radius_offset = 0.46;        // a - a_g; the calibration at nu = 0.003 gives 0.45 for a = 6
-  // Calibrate a_g for the case's own lattice viscosity first (lbmix calibrate, box 4a, no check):
-  // the offset a - a_g depends on nu (0.45 at nu = 0.003, 0.34 at E2's nu = 0.117 for a = 8).
-  bool calibrate_radius = false;
+  std::optional<double> input_radius; // a_g in cells; default: calibrated (below)
+  // a - a_g in cells, instead of the calibration. Default (empty): a_g calibrated for the case's own
+  // lattice viscosity (radius_calibration.hpp), since the offset depends on it (0.45 at nu = 0.003,
+  // 0.34 at E2's nu = 0.117 for a = 8; E2's u_max error 2.4 % with the fixed 0.46, 0.6 % calibrated).
+  std::optional<double> radius_offset;
   lbm::CollisionKind collision = lbm::CollisionKind::TRT;
   ibm::Kernel kernel = ibm::Kernel::Roma3;
   int forcing_iterations = 3;

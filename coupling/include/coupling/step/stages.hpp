@@ -1,0 +1,61 @@
+#pragma once
+// The stages of the coupled step (time_step.hpp), each a documented kernel over the SystemState.
+//
+// Order (the paper, "Modeling Approach"; design.md):
+//   1. fluid           reads: populations, force density;  writes: populations
+//                      One fused collide-and-stream (lbm::Lattice::step) with the force density of
+//                      the previous step (Guo forcing); walls by half-way bounce-back.
+//   2. ib_forcing      reads: populations, body poses and velocities, support of the last step;
+//                      writes: force density (body force + IB force in the supports), velocity in
+//                      the supports, marker forces, supports, no-slip error
+//                      The IB part of the force of the last step is reset to the body force in the
+//                      last supports; the new supports are marked; the velocity the coming collision
+//                      produces, u* = (sum c f + F_body)/rho (its post-collision momentum), is
+//                      computed there; the markers of every body are driven to the rigid surface
+//                      velocity by multi-direct forcing (ibm::direct_forcing, response 1/rho).
+//                      Driving u* rather than the collision's own velocity (half the force, response
+//                      1/(2 rho)) avoids a neutral period-two mode in which the IB force alternates
+//                      in sign (seen as a growing oscillation of free spheres).
+//   3. body_loads      reads: marker forces and positions, velocity in the supports, body poses;
+//                      writes: per-body force and torque, per-sphere IB force and torque, the
+//                      internal-fluid momentum P, L of every sphere (and P, L of the last step)
+//                      F_b = -sum F_l dV_l, T_b = -sum (X_l - c) x F_l dV_l (ibm::body_loads);
+//                      P = rho_f sum phi u over the support box, phi = clamp(a + 1/2 - |x - c|, 0, 1).
+//   4. particles       reads: sphere state, IB loads, P and L, gravity; writes: sphere velocities and
+//                      positions, U^{n-1}, W^{n-1}, lubrication force, contact states
+//                      Forces (IB + lubrication + (m_p - m_f) g) -> velocity update of free spheres
+//                      (internal momentum, split derivative or rigid internal fluid: SystemState's
+//                      integrator) -> implicit sphere-wall lubrication -> motion with hard-sphere
+//                      events (e, mu) -> sphere-body contacts (the paper's impeller rule).
+//   5. body_kinematics reads: sphere state, prescribed motions, step; writes: body poses
+//
+// Particle velocity update. The IB force F_ib is the reaction of the force that drives the fluid to
+// the sphere's motion, inside the sphere too, so it contains the rate of change of the momentum of
+// the fluid inside the sphere, which a real solid does not have. Three updates are offered:
+// - InternalMomentum (default; Breugem 2012, JCP 231:4469, Eq. 23-24; Kempe & Froehlich 2012):
+//     m_p (U^{n+1} - U^n)/dt = F_ib + (P^n - P^{n-1})/dt + F_lub + (m_p - m_f) g,
+//     I_p (W^{n+1} - W^n)/dt = T_ib + (L^n - L^{n-1})/dt.
+//   It adds back exactly the impulse the IB put into the internal fluid, whatever the stiffness of
+//   the forcing, and stays stable down to rho_p/rho_f ~ 0.3 (Breugem).
+// - SplitDerivative (Feng & Michaelides 2009, Comput. Fluids 38:370; the paper's choice):
+//     m_p (U^{n+1} - U^n)/dt - m_f (U^n - U^{n-1})/dt = F_ib + F_lub + (m_p - m_f) g,
+//   a lagged geometric series with ratio rho_f/rho_p < 1. Offered for comparison.
+// - RigidInternalFluid (Uhlmann 2005): (m_p - m_f) dU/dt = F_ib + ...; unstable below ~1.2.
+// Radii: markers sit on the input radius a_g; mass, buoyancy, collisions and lubrication use the
+// hydrodynamic radius a (Ladd 1994; the paper: a = 6 from a_g = 5.52 at nu = 0.003).
+#include "coupling/step/time_step.hpp"
+
+#include <memory>
+
+namespace lbmix::coupling {
+
+std::unique_ptr<Stage> make_fluid_stage();
+std::unique_ptr<Stage> make_ib_forcing_stage();
+std::unique_ptr<Stage> make_body_loads_stage();
+std::unique_ptr<Stage> make_particle_stage(const SystemState& state);
+std::unique_ptr<Stage> make_body_kinematics_stage();
+
+// The five stages above, in order, for `state`.
+TimeStep make_coupled_step(const SystemState& state);
+
+} // namespace lbmix::coupling

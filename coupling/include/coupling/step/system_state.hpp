@@ -1,0 +1,189 @@
+#pragma once
+// The state of the coupled system (design.md "One time step: state, stages, driver"): the fluid,
+// the spheres with what their velocity update remembers between steps, and a set of immersed-
+// boundary (IB) bodies, each with a kinematics source. Everything the next step reads lives
+// here or in a stage's own checkpointed state (TimeStep::save), so a checkpoint of the two is a
+// bitwise restart.
+//
+// Indices. Spheres and bodies are addressed by LOCAL indices into the arrays below; each also has
+// a global id (sphere_id, IbBodyInfo::id) that output and checkpoints carry. No stage assumes that
+// body i is sphere i (the body of sphere k is sphere_body[k], the sphere of a body is
+// IbBodyInfo::sphere), nor that the local arrays hold all spheres of the run: a later domain
+// decomposition keeps the arrays per rank and the ids global.
+//
+// Units: lattice units throughout (dx = dt = 1, rho_f = 1).
+#include "ibm/direct_forcing.hpp"
+#include "ibm/kernel.hpp"
+#include "ibm/markers.hpp"
+#include "ibm/rigid_bodies.hpp"
+#include "lbm/lattice.hpp"
+#include "particles/body_contact.hpp"
+#include "particles/box.hpp"
+#include "particles/collision_model.hpp"
+#include "particles/sphere_set.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace lbmix::coupling {
+
+// How a sphere moves: free (Newton's equations with the hydrodynamic, gravity, lubrication and
+// collision forces), fixed (at rest), driven (prescribed constant velocity and angular velocity).
+// Fixed and driven spheres are immobile particles (infinite mass) for collisions.
+enum class SphereMotion { Free, Fixed, Driven };
+// Codes of SphereMotion in output files (documented in the README's output section).
+int motion_code(SphereMotion m);
+
+// Velocity update of free spheres (step/stages.hpp, particle stage).
+enum class ParticleIntegrator { InternalMomentum, SplitDerivative, RigidInternalFluid };
+
+struct SphereInit {
+  Eigen::Vector3d position{0.0, 0.0, 0.0};
+  Eigen::Vector3d velocity{0.0, 0.0, 0.0};         // initial, or prescribed for Driven
+  Eigen::Vector3d angular_velocity{0.0, 0.0, 0.0}; // initial, or prescribed for Driven
+  double radius = 6.0;                             // hydrodynamic radius a
+  double input_radius = 0.0;                       // a_g of the markers; 0: equal to radius
+  double density = 2.5;                            // rho_p / rho_f (rho_f = 1)
+  int type = 0;
+  SphereMotion motion = SphereMotion::Free;
+  std::int64_t id = -1; // global id; -1: the index in the list given to make_state
+};
+
+// Physics of the coupled step (the fluid's lattice configuration included).
+struct SuspensionConfig {
+  lbm::LatticeConfig lattice{};                    // with_force is forced on
+  std::array<double, 3> body_force{0.0, 0.0, 0.0}; // force density on the fluid (e.g. a pressure gradient)
+  Eigen::Vector3d gravity{0.0, 0.0, 0.0};          // acceleration acting on the spheres (with buoyancy)
+  // immersed boundary
+  ibm::Kernel kernel = ibm::Kernel::Roma3;
+  double marker_spacing = 0.7;    // the paper's surface point spacing, in dx
+  int forcing_iterations = 3;     // multi-direct forcing sweeps per step
+  double forcing_tolerance = 0.0; // stop the sweeps earlier once the max no-slip error is below
+  // particles
+  particles::CollisionModel collision{1.0, 0.1}; // the paper: e = 1, mu = 0.1
+  bool lubrication = true;
+  double lubrication_s0_over_a = 0.2;        // paper: s0 = 0.2 a0
+  double lubrication_s1_over_a = 2e-4;       // paper: s1 = 2e-4 a0
+  double lubrication_reference_radius = 0.0; // a0 (0: the smaller radius of each pair)
+  ParticleIntegrator integrator = ParticleIntegrator::InternalMomentum;
+};
+
+// Where an IB body's pose and velocity come from.
+enum class BodyKinematics {
+  Sphere,   // a sphere of the particle set (free, fixed or driven as the sphere's motion says)
+  Fixed,    // at rest at its initial pose
+  Driven,   // prescribed constant velocity and angular velocity (about its centre)
+  Rotating, // prescribed rotation about a fixed axis through its centre: the impeller
+};
+
+// The signed distance, outward normal and surface velocity of a body at a lab-frame point, given
+// the body's current pose in `bodies` (used for sphere-body contacts, the paper's impeller rule).
+using SurfaceQuery = std::function<particles::BodySurfacePoint(
+    const ibm::RigidBodies& bodies, std::size_t body, const Eigen::Vector3d& point)>;
+
+// A body that is not a sphere (the impeller): its marker template (body frame), kinematics and,
+// if spheres may touch it, its surface for the contact rule.
+struct BodyInit {
+  std::string name = "body";
+  ibm::MarkerTemplate markers;
+  BodyKinematics kinematics = BodyKinematics::Fixed;
+  Eigen::Vector3d centre{0.0, 0.0, 0.0};
+  ibm::Mat3 orientation = ibm::identity_rotation(); // body frame -> lab frame at t = 0
+  Eigen::Vector3d velocity{0.0, 0.0, 0.0};          // Driven
+  Eigen::Vector3d angular_velocity{0.0, 0.0, 0.0};  // Driven; Rotating: the (constant) Omega
+  SurfaceQuery surface;                             // empty: no sphere contacts
+  std::int64_t id = -1;                             // global id; -1: its body index
+};
+
+struct IbBodyInfo {
+  std::string name;
+  BodyKinematics kinematics = BodyKinematics::Sphere;
+  std::size_t sphere = 0; // kinematics == Sphere: local index of the sphere
+  std::int64_t id = 0;    // global id
+  // Fixed / Driven / Rotating: the pose at t = 0 and the prescribed velocities.
+  Eigen::Vector3d centre0{0.0, 0.0, 0.0};
+  ibm::Mat3 orientation0 = ibm::identity_rotation();
+  Eigen::Vector3d velocity{0.0, 0.0, 0.0};
+  Eigen::Vector3d angular_velocity{0.0, 0.0, 0.0};
+};
+
+// Cells whose velocity the IB reads in a step and where its force lives (reset next step).
+// Spheres: their support box (the sphere, its markers' kernel reach and one cell; the internal-
+// fluid momentum is summed over it). Other bodies: the stencil cells of their markers.
+struct IbSupports {
+  std::vector<std::uint8_t> mask;             // one byte per lattice cell
+  std::vector<std::array<int, 6>> sphere_box; // per sphere (local index): lo, hi per axis (unwrapped)
+  std::vector<std::size_t> body_cells;        // cells marked for non-sphere bodies
+};
+
+// A body spheres can touch, with the per-sphere contact state of the paper's rule.
+struct ContactBody {
+  std::size_t body = 0;
+  SurfaceQuery surface;
+  particles::BodyContact contact;
+};
+
+struct SystemState {
+  SuspensionConfig config;
+  std::unique_ptr<lbm::Lattice<double>> fluid;
+  particles::Box box; // the particles' box: wall planes at -1/2 and n - 1/2, periodic axes
+
+  // Spheres, and per sphere (local index):
+  particles::SphereSet spheres;
+  std::vector<SphereMotion> motion;
+  std::vector<double> input_radius;    // a_g of the markers
+  std::vector<std::int64_t> sphere_id; // global id
+  std::vector<std::size_t> sphere_body;
+  // what the velocity update remembers: U^{n-1}, W^{n-1} (split derivative) and the momentum and
+  // angular momentum of the fluid inside the sphere at this and the previous step (internal
+  // momentum, Breugem 2012)
+  std::vector<Eigen::Vector3d> prev_velocity, prev_omega;
+  std::vector<Eigen::Vector3d> internal_p, internal_l, prev_internal_p, prev_internal_l;
+  bool have_internal = false;
+  // loads of the last step: IB force and torque (reaction of the marker forces, internal fluid
+  // included) and lubrication force
+  std::vector<Eigen::Vector3d> ib_force, ib_torque, lub_force;
+
+  // IB bodies (spheres first, in sphere order, then the others), their markers and loads.
+  ibm::RigidBodies bodies;
+  std::vector<IbBodyInfo> body_info;
+  ibm::MarkerSet markers;
+  ibm::BodyLoads loads;
+  IbSupports supports;
+  std::vector<ContactBody> contacts;
+
+  long long step = 0; // time steps done
+
+  double viscosity() const { return lbm::viscosity_from_tau(config.lattice.collision.tau); }
+  std::size_t body_count() const { return bodies.size(); }
+};
+
+// Builds the state at t = 0 (fluid at rest at rho = 1, spheres and bodies as given, poses set).
+// Checks everything before allocating the fluid and throws InputError naming the problem: a
+// sphere overlapping a wall or another sphere (naming both), a radius or density that is not
+// positive, a sphere that does not fit a periodic length, an invalid lattice configuration, a
+// marker spacing or forcing sweep count out of range, and a memory estimate above what the
+// machine has (estimate_memory_bytes).
+SystemState make_state(const SuspensionConfig& cfg, const std::vector<SphereInit>& spheres,
+                       std::vector<BodyInit> bodies = {});
+
+// The memory a state of this configuration needs (fluid, IB masks and markers, spheres), bytes.
+double estimate_memory_bytes(const SuspensionConfig& cfg, std::size_t spheres, std::size_t markers);
+// The memory this machine can give a process (MemAvailable, or physical memory), bytes.
+double available_memory_bytes();
+
+// Sets every body's pose and velocity from its kinematics source at time `time` (steps; spheres:
+// from the particle set as it is). Called by make_state (time 0) and by the body-kinematics stage
+// (the time at the end of the step).
+void update_body_poses(SystemState& s, long long time);
+
+// The fluid velocity in the whole box from the current populations (for output and checks).
+void update_velocity_field(SystemState& s);
+
+} // namespace lbmix::coupling

@@ -1,0 +1,240 @@
+#include "coupling/scenarios/box.hpp"
+
+#include "coupling/errors.hpp"
+#include "coupling/io/output.hpp"
+#include "coupling/run/output_observer.hpp"
+#include "coupling/scenarios/radius_calibration.hpp"
+#include "coupling/step/stages.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+
+namespace lbmix::coupling {
+
+namespace {
+
+void add_sphere_figures(FlatJson& json, const SystemState& s, const std::optional<Units>& units) {
+  const auto& sp = s.spheres;
+  if (sp.size() > 16)
+    return;
+  for (std::size_t i = 0; i < sp.size(); ++i) {
+    const std::string p = fmt::format("sphere{}_", i);
+    for (int k = 0; k < 3; ++k)
+      json.set(p + "xyz"[k], sp.position[i][k]);
+    for (int k = 0; k < 3; ++k)
+      json.set(p + "u" + "xyz"[k], sp.velocity[i][k]);
+    for (int k = 0; k < 3; ++k)
+      json.set(p + "w" + "xyz"[k], sp.angular_velocity[i][k]);
+    for (int k = 0; k < 3; ++k)
+      json.set(p + "f" + "xyz"[k], s.ib_force[i][k]);
+    for (int k = 0; k < 3; ++k)
+      json.set(p + "t" + "xyz"[k], s.ib_torque[i][k]);
+    if (units)
+      for (int k = 0; k < 3; ++k)
+        json.set(p + "u" + "xyz"[k] + "_m_s", units->velocity_si(sp.velocity[i][k]));
+  }
+}
+
+void print_setup(std::ostream& os, const CaseConfig& c, const SystemState& s,
+                 const std::filesystem::path& out) {
+  const auto& lc = c.suspension.lattice;
+  os << fmt::format("lbmix run: {}\n", c.source);
+  os << fmt::format("  box {} x {} x {} nodes, faces", lc.size[0], lc.size[1], lc.size[2]);
+  for (int f = 0; f < 6; ++f) {
+    const auto& face = lc.boundaries.faces[f];
+    os << ' ' << face_key(f) << '=' << (face.type == lbm::FaceType::Wall ? "wall" : "periodic");
+    if (face.type == lbm::FaceType::Wall &&
+        (face.velocity[0] != 0 || face.velocity[1] != 0 || face.velocity[2] != 0))
+      os << fmt::format("({},{},{})", face.velocity[0], face.velocity[1], face.velocity[2]);
+  }
+  os << '\n';
+  os << fmt::format("  fluid {} tau = {} (nu = {:.6g}), body force [{}, {}, {}]; {} spheres, {} markers\n",
+                    lbm::to_string(lc.collision.kind), lc.collision.tau, s.viscosity(),
+                    c.suspension.body_force[0], c.suspension.body_force[1], c.suspension.body_force[2],
+                    s.spheres.size(), s.bodies.marker_count());
+  os << fmt::format(
+      "  {} steps; output every {}, slice every {}, 3-D fields every {}; checkpoint every {} steps / "
+      "{} s; into {}\n",
+      c.run.steps, c.run.output_interval, c.run.slice_interval, c.run.field_interval,
+      c.run.checkpoint_interval, c.run.checkpoint_wall_interval_s, out.string());
+  if (c.units) {
+    FlowScale fs;
+    if (!c.spheres.empty()) {
+      fs.length_name = "d (sphere 0)";
+      fs.length_m = c.units->length_si(2 * c.spheres[0].radius);
+    } else {
+      fs.length_name = "box x";
+      fs.length_m = c.units->length_si(lc.size[0]);
+    }
+    double u = 0;
+    for (const auto& f : lc.boundaries.faces)
+      u = std::max(u, std::hypot(f.velocity[0], f.velocity[1], f.velocity[2]));
+    for (const auto& sp : c.spheres)
+      u = std::max(u, sp.velocity.norm() + sp.angular_velocity.norm() * sp.radius);
+    fs.velocity_name = "U (fastest wall or driven surface)";
+    fs.velocity_m_s = c.units->velocity_si(u);
+    c.units->print_table(os, fs);
+  }
+}
+
+} // namespace
+
+void complete_case(CaseConfig& c, std::ostream* log) {
+  auto& sc = c.suspension;
+  if (sc.lubrication_reference_radius <= 0.0 && !c.spheres.empty()) {
+    double a0 = c.spheres.front().radius;
+    for (const auto& s : c.spheres)
+      a0 = std::min(a0, s.radius);
+    sc.lubrication_reference_radius = a0; // the paper: s0 = 0.2 a0, s1 = 2e-4 a0 for every pair
+  }
+  std::map<double, double> calibrated;
+  for (auto& s : c.spheres) {
+    if (s.input_radius > 0.0)
+      continue;
+    auto it = calibrated.find(s.radius);
+    if (it == calibrated.end()) {
+      RadiusCalibrationKey key;
+      key.radius = s.radius;
+      key.nu = lbm::viscosity_from_tau(sc.lattice.collision.tau);
+      key.kernel = sc.kernel;
+      key.marker_spacing = sc.marker_spacing;
+      key.forcing_iterations = sc.forcing_iterations;
+      key.collision = sc.lattice.collision.kind;
+      it = calibrated.emplace(s.radius, calibrated_input_radius(key, log)).first;
+    }
+    s.input_radius = it->second;
+  }
+}
+
+void add_timing_figures(FlatJson& json, const TimeStep& step, const RunDriver& driver, double cells,
+                        const RunResult& r) {
+  json.set("wall_s", r.wall_s);
+  json.set("steps_run", r.steps_run);
+  json.set("mlups", r.wall_s > 0 ? cells * double(r.steps_run) / r.wall_s / 1e6 : 0.0);
+  step.timers().to_json(json, 0);
+  driver.timers().to_json(json, 0);
+  for (const char* g : {"fluid", "ibm", "particles"})
+    json.set(fmt::format("time_{}_s", g), step.group_seconds(g));
+  json.set("step_wall_s", r.steps_run > 0 ? (step.timers().total_seconds()) / double(r.steps_run) : 0.0);
+}
+
+RunCaseResult run_case(const CaseConfig& c_in, const RunCaseOptions& o) {
+  CaseConfig c = c_in;
+  complete_case(c, o.log);
+  // 1. The state first: its checks (overlaps, lattice, memory) throw InputError before any output.
+  SystemState state = make_state(c.suspension, c.spheres);
+  TimeStep step = make_coupled_step(state);
+  const std::string identity = case_identity(c.resolved_toml);
+
+  // 2. The folder: a new one (refused if non-empty unless overwrite), or the run to continue.
+  std::optional<OutputFolder> folder;
+  std::unique_ptr<RunOutput> out;
+  const auto checkpoint_file = o.output / "checkpoint.h5";
+  if (o.resume) {
+    folder.emplace(OutputFolder::open_existing(o.output));
+    // Check the checkpoint before anything in the folder changes.
+    const long long ck_step = inspect_checkpoint(checkpoint_file, identity);
+    if (ck_step > c.run.steps)
+      throw InputError(
+          fmt::format("--resume: the checkpoint is at step {}, beyond run.steps = {}; raise it with "
+                      "--set run.steps=N",
+                      ck_step, c.run.steps));
+    out = RunOutput::resume(*folder, c.units, ck_step);
+  } else {
+    folder.emplace(OutputFolder::create(o.output, o.overwrite));
+    {
+      std::ofstream cfg(folder->file("config.toml"));
+      cfg << c.resolved_toml;
+      if (!cfg)
+        throw OutputError(fmt::format("cannot write {}", folder->file("config.toml").string()));
+    }
+    out = RunOutput::create(*folder, c.units, {{"config", c.resolved_toml}, {"case_file", c.source}});
+  }
+
+  OutputIntervals iv;
+  iv.output_interval = c.run.output_interval;
+  iv.slice_interval = c.run.slice_interval;
+  iv.field_interval = c.run.field_interval;
+  iv.slice_axis = c.run.slice_axis;
+  iv.slice_index = c.run.slice_index;
+  iv.sphere_series_max = c.run.sphere_series_max;
+  OutputObserver writer(*out, iv);
+
+  DriverConfig dc;
+  dc.steps = c.run.steps;
+  dc.checkpoint = checkpoint_file;
+  dc.checkpoint_interval = c.run.checkpoint_interval;
+  dc.checkpoint_wall_interval_s = c.run.checkpoint_wall_interval_s;
+  dc.identity = identity;
+  dc.check_interval = c.run.check_interval;
+  dc.max_fluid_speed = c.run.max_fluid_speed;
+  dc.log = o.log;
+  dc.progress_interval_s = c.run.progress_interval_s;
+  if (c.units) {
+    const Units u = *c.units;
+    dc.sim_time = [u](long long n) { return u.time_si(double(n)); };
+    dc.time_unit.assign(1, 's'); // (assigning the literal trips GCC 12's -Wrestrict false positive)
+  }
+  RunDriver driver(state, step, dc);
+  driver.add(writer);
+  if (o.resume)
+    driver.resume(checkpoint_file);
+  if (o.log) {
+    print_setup(*o.log, c, state, folder->path());
+    step.describe(*o.log);
+    if (o.resume)
+      *o.log << fmt::format("  resumed from {} at step {}\n", checkpoint_file.string(), state.step);
+  }
+
+  RunCaseResult res;
+  res.run = driver.run();
+  auto& json = res.summary;
+  json.set("case", c.source);
+  json.set("output", folder->path().string());
+  json.set("status", std::string(to_string(res.run.status)));
+  if (!res.run.message.empty())
+    json.set("error", res.run.message);
+  if (res.run.status == RunStatus::Interrupted)
+    json.set("signal", res.run.signal);
+  json.set("nx", c.suspension.lattice.size[0]);
+  json.set("ny", c.suspension.lattice.size[1]);
+  json.set("nz", c.suspension.lattice.size[2]);
+  json.set("cells", static_cast<long long>(state.fluid->cells()));
+  json.set("n_spheres", static_cast<long long>(state.spheres.size()));
+  json.set("tau", c.suspension.lattice.collision.tau);
+  json.set("nu", state.viscosity());
+  if (c.units)
+    c.units->to_json(json);
+  json.set("steps", state.step);
+  json.set("resumed", driver.resumed());
+  add_timing_figures(json, step, driver, double(state.fluid->cells()), res.run);
+  json.set("time_output_commit_s", out->commit_seconds());
+  json.set("fluid_kinetic_energy", writer.fluid_kinetic_energy());
+  json.set("fluid_mass", writer.fluid_mass());
+  json.set("fluid_max_speed", writer.fluid_max_speed());
+  json.set("no_slip_max", step.last_report().no_slip.max);
+  json.set("no_slip_rms", step.last_report().no_slip.rms);
+  json.set("sphere_kinetic_energy", particles::kinetic_energy(state.spheres));
+  json.set("markers", static_cast<long long>(state.bodies.marker_count()));
+  add_sphere_figures(json, state, c.units);
+  out->write_summary(json);
+  if (!o.json.empty())
+    json.write(o.json);
+  if (res.run.status == RunStatus::Completed)
+    folder->discard_previous();
+  if (o.log) {
+    step.timers().print(*o.log, res.run.wall_s);
+    *o.log << fmt::format(
+        "status {}; wrote {}/{{run.h5, *.xdmf, summary.json, config.toml, checkpoint.h5}}\n",
+        to_string(res.run.status), folder->path().string());
+    if (res.run.status == RunStatus::Interrupted)
+      *o.log << fmt::format("interrupted by signal {} at step {}; continue with: lbmix run {} --resume {}\n",
+                            res.run.signal, state.step, c.source, folder->path().string());
+  }
+  return res;
+}
+
+} // namespace lbmix::coupling
