@@ -22,6 +22,25 @@ if("lbm" IN_LIST LBMIX_LIBRARIES)
   set_tests_properties(lbm_stability_quick PROPERTIES LABELS validation-quick)
 endif()
 
+if("ibm" IN_LIST LBMIX_LIBRARIES)
+  # The tank's impeller as IB markers (CSV for validation/tank/plot_impeller.py) and its figures:
+  # V_i/L^3 within 5 % of the paper's 0.0018 and the markers' area within 1 % of the exposed area.
+  add_executable(impeller_markers tank/impeller_markers.cpp)
+  target_link_libraries(impeller_markers PRIVATE lbmix::ibm CLI11::CLI11 lbmix_options)
+  if(LBMIX_PYTHON)
+    add_test(NAME impeller_markers_quick_run
+             COMMAND impeller_markers --tank-side 120 --out ${VAL_OUT}/impeller_markers_L120.csv
+                     --json ${VAL_OUT}/impeller_markers_quick.json)
+    add_test(NAME impeller_markers_quick
+             COMMAND ${LBMIX_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_json.py ${VAL_OUT}/impeller_markers_quick.json
+                     "volume_over_L3 >= 0.00171" "volume_over_L3 <= 0.00189" "marker_area_rel_error <= 0.01")
+    set_tests_properties(impeller_markers_quick_run PROPERTIES LABELS validation-quick
+                         FIXTURES_SETUP impeller_markers_quick_fx)
+    set_tests_properties(impeller_markers_quick PROPERTIES LABELS validation-quick
+                         FIXTURES_REQUIRED impeller_markers_quick_fx)
+  endif()
+endif()
+
 if(TARGET lbmix AND LBMIX_PYTHON)
   set(CHECK ${LBMIX_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_json.py)
   # A case = run lbmix writing JSON, then check the figures (a fixture pair so the check sees the run).
