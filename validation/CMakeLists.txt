@@ -72,6 +72,13 @@ if(TARGET lbmix AND LBMIX_PYTHON)
     RUN settle --case E4 --diameter-cells 8
     CHECK "u_max_rel_error <= 0.05" "min_gap_m >= 0" "max_rebound_m_s <= 0.0024" "final_gap_m <= 0.001")
 
+  # Crash test of the run driver: a coupled run killed with SIGKILL at three random moments, run.h5
+  # readable after each kill, resumed each time; the final output must equal an uninterrupted run's
+  # bit for bit (no tolerance: restarts are exact by design).
+  add_test(NAME restart_kill_resume_quick
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart/kill_and_resume.sh $<TARGET_FILE:lbmix> ${VAL_OUT}/kill_resume)
+  set_tests_properties(restart_kill_resume_quick PROPERTIES LABELS validation-quick)
+
   # --- full (not in CI) ---------------------------------------------------------------------------
   # The paper's calibrations (a = 6 and 7 at nu = 0.003); drag check within 2 % (issue 5).
   lbmix_validation(calibrate_a6 validation-full

@@ -143,6 +143,7 @@ RunCaseResult run_case(const CaseConfig& c_in, const RunCaseOptions& o) {
                       "--set run.steps=N",
                       ck_step, c.run.steps));
     out = RunOutput::resume(*folder, c.units, ck_step);
+    out->set_attribute("/", "config", c.resolved_toml); // the continuation's case (run.steps may be raised)
   } else {
     folder.emplace(OutputFolder::create(o.output, o.overwrite));
     {
