@@ -54,13 +54,21 @@ function(lbmix_add_library name)
 endfunction()
 
 set(LBMIX_LIBRARIES "lbm;ibm;particles;coupling" CACHE STRING "Libraries to build (all by default)")
+# coupling joins the other three (and the lbmix command needs coupling).
+if("coupling" IN_LIST LBMIX_LIBRARIES)
+  foreach(dep lbm ibm particles)
+    if(NOT dep IN_LIST LBMIX_LIBRARIES)
+      message(FATAL_ERROR "LBMIX_LIBRARIES = '${LBMIX_LIBRARIES}': coupling needs ${dep} too")
+    endif()
+  endforeach()
+endif()
 foreach(lib ${LBMIX_LIBRARIES})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
     add_subdirectory(${lib})
   endif()
 endforeach()
 
-if(LBMIX_BUILD_APPS)
+if(LBMIX_BUILD_APPS AND "coupling" IN_LIST LBMIX_LIBRARIES)
   add_subdirectory(apps)
 endif()
 

@@ -1,8 +1,6 @@
 // `lbmix bench lbm|ibm|particles`: throughput of each library's kernels. Throughput is reported
 // against what the machine's memory bandwidth allows, measured in the same run (README).
-#include "ibm/benchmark.hpp"
-#include "lbm/benchmark.hpp"
-#include "particles/benchmark.hpp"
+#include "coupling/scenarios/benchmarks.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>
@@ -30,6 +28,7 @@ struct IbmOptions {
 struct ParticleOptions {
   particles::BenchmarkConfig cfg;
   std::vector<int> spheres;
+  int threads = 0;
   std::string json;
 };
 } // namespace
@@ -121,11 +120,16 @@ void register_bench(CLI::App& app, Action& action) {
   pa->add_option("--packing-fraction", par_opt.cfg.packing_fraction, "Solid volume fraction of the gas")
       ->capture_default_str();
   pa->add_option("--seed", par_opt.cfg.seed, "Random seed")->capture_default_str();
+  pa->add_option(
+        "--threads", par_opt.threads,
+        "OpenMP threads (0: default; the event scheme itself is serial, the neighbour search is not)")
+      ->capture_default_str();
   pa->add_option("--json", par_opt.json, "Write the figures to this JSON file");
   pa->callback([&action] {
     action = [] {
       auto& o = par_opt;
       check_json_path(o.json);
+      apply_threads(o.threads);
       if (!o.spheres.empty())
         o.cfg.spheres = o.spheres;
       for (int n : o.cfg.spheres)

@@ -3,6 +3,9 @@
 #include "subcommands.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fmt/format.h>
 #include <omp.h>
@@ -20,8 +23,15 @@ void check_json_path(const std::string& path) {
     throw coupling::InputError(fmt::format("--json {}: folder '{}' does not exist", path, parent.string()));
   if (fs::is_directory(fs::path(path), ec))
     throw coupling::InputError(fmt::format("--json {}: is a folder; accepted: a file path", path));
-  if (access(parent.c_str(), W_OK) != 0)
-    throw coupling::InputError(fmt::format("--json {}: folder '{}' is not writable", path, parent.string()));
+  // Tried by opening it as the run's end will (permissions, read-only file systems, quotas), so that
+  // a long run is not lost to a typo; a file created only for the test is removed again.
+  const bool existed = fs::exists(fs::path(path), ec);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0)
+    throw coupling::InputError(fmt::format("--json {}: cannot be written ({})", path, std::strerror(errno)));
+  ::close(fd);
+  if (!existed)
+    fs::remove(fs::path(path), ec);
 }
 
 void add_method_options(CLI::App* c, std::string& collision, std::string& kernel) {

@@ -6,6 +6,8 @@
 #include "coupling/scenarios/radius_calibration.hpp"
 #include "coupling/step/stages.hpp"
 
+#include "ibm/sphere_surface.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
@@ -123,6 +125,10 @@ void add_timing_figures(FlatJson& json, const TimeStep& step, const RunDriver& d
 
 RunCaseResult run_case(const CaseConfig& c_in, const RunCaseOptions& o) {
   CaseConfig c = c_in;
+  std::size_t markers = 0;
+  for (const auto& sp : c.spheres)
+    markers += std::size_t(ibm::sphere_marker_count(sp.radius, c.suspension.marker_spacing));
+  check_memory(c.suspension, c.spheres.size(), markers); // before a calibration takes minutes
   complete_case(c, o.log);
   // 1. The state first: its checks (overlaps, lattice, memory) throw InputError before any output.
   SystemState state = make_state(c.suspension, c.spheres);

@@ -7,6 +7,8 @@
 #include "coupling/scenarios/reference.hpp"
 #include "coupling/step/stages.hpp"
 
+#include "ibm/sphere_surface.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
@@ -101,6 +103,13 @@ SettlingResult run_settling(const SettlingConfig& cfg) {
   r.tau = units.tau();
   r.nu_lattice = units.nu_lattice();
   r.radius = 0.5 * cfg.diameter_cells;
+  for (int a = 0; a < 3; ++a)
+    r.cells[a] = int(std::lround(reference::ten_cate_container[a] / dx));
+  {
+    SuspensionConfig probe;
+    probe.lattice.size = r.cells;
+    check_memory(probe, 1, std::size_t(ibm::sphere_marker_count(r.radius, probe.marker_spacing)));
+  }
   if (cfg.input_radius)
     r.input_radius = *cfg.input_radius;
   else if (cfg.radius_offset)
@@ -118,8 +127,6 @@ SettlingResult run_settling(const SettlingConfig& cfg) {
   r.u_max_experiment_m_s = tc->u_max;
   r.reynolds = tc->reynolds;
   r.stokes = tc->stokes;
-  for (int a = 0; a < 3; ++a)
-    r.cells[a] = int(std::lround(reference::ten_cate_container[a] / dx));
 
   SuspensionConfig sc;
   sc.lattice.size = r.cells;

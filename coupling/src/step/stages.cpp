@@ -177,9 +177,12 @@ private:
   // Velocity after the forcing sweeps (the one the next collision sees) in each sphere's support
   // box, weighted by phi = clamp(a + 1/2 - |x - c|, 0, 1), a linear volume fraction across the
   // surface whose integral is the sphere volume to O(dx^2). Parallel over spheres, each summed in
-  // a fixed order: independent of the thread count.
+  // a fixed order: independent of the thread count. Distances use the minimum image on periodic
+  // axes: a support box that spans a whole periodic axis was clamped to [0, n) (mark_supports), so
+  // its nodes are not all on the sphere's side of the box.
   static void measure_internal_momentum(SystemState& s) {
     const auto& lat = *s.fluid;
+    const auto n = lat.size();
     s.prev_internal_p.swap(s.internal_p);
     s.prev_internal_l.swap(s.internal_l);
     const std::ptrdiff_t count = std::ptrdiff_t(s.spheres.size());
@@ -193,7 +196,10 @@ private:
       for (int z = b[4]; z <= b[5]; ++z)
         for (int y = b[2]; y <= b[3]; ++y)
           for (int x = b[0]; x <= b[1]; ++x) {
-            const Eigen::Vector3d r(x - c[0], y - c[1], z - c[2]);
+            Eigen::Vector3d r(x - c[0], y - c[1], z - c[2]);
+            for (int k = 0; k < 3; ++k)
+              if (s.box.periodic[k] && std::abs(r[k]) > 0.5 * n[k])
+                r[k] -= n[k] * std::round(r[k] / n[k]);
             const double phi = std::clamp(a + 0.5 - r.norm(), 0.0, 1.0);
             if (phi == 0.0)
               continue;

@@ -122,6 +122,17 @@ double available_memory_bytes() {
   return pages > 0 && page > 0 ? double(pages) * double(page) : 0.0;
 }
 
+void check_memory(const SuspensionConfig& cfg, std::size_t n, std::size_t markers) {
+  const double need = estimate_memory_bytes(cfg, n, markers), have = available_memory_bytes();
+  if (have > 0 && need > 0.9 * have)
+    throw InputError(fmt::format("the case needs about {} of memory ({} x {} x {} cells at {:.0f} B each, {} "
+                                 "spheres, {} markers) but this machine has {} available; accepted: at most "
+                                 "90 % of the available memory (reduce domain.size or the resolution)",
+                                 gib(need), cfg.lattice.size[0], cfg.lattice.size[1], cfg.lattice.size[2],
+                                 lbm::Lattice<double>::bytes_per_cell(cfg.lattice) + 1.0, n, markers,
+                                 gib(have)));
+}
+
 void update_body_poses(SystemState& s, long long time) {
   const double t = double(time);
   for (std::size_t b = 0; b < s.body_info.size(); ++b) {
@@ -231,14 +242,7 @@ SystemState make_state(const SuspensionConfig& cfg_in, const std::vector<SphereI
 
   // Memory, before the big allocation (a 4096^3 box or a 25 GB settling column is refused here
   // rather than ending in std::bad_alloc).
-  const double need = estimate_memory_bytes(cfg, n, markers), have = available_memory_bytes();
-  if (have > 0 && need > 0.9 * have)
-    throw InputError(fmt::format("the case needs about {} of memory ({} x {} x {} cells at {:.0f} B each, {} "
-                                 "spheres, {} markers) but this machine has {} available; accepted: at most "
-                                 "90 % of the available memory (reduce domain.size or the resolution)",
-                                 gib(need), cfg.lattice.size[0], cfg.lattice.size[1], cfg.lattice.size[2],
-                                 lbm::Lattice<double>::bytes_per_cell(cfg.lattice) + 1.0, n, markers,
-                                 gib(have)));
+  check_memory(cfg, n, markers);
 
   s.fluid = std::make_unique<lbm::Lattice<double>>(cfg.lattice);
   s.fluid->fill_force(cfg.body_force);

@@ -177,6 +177,10 @@ SystemState make_state(const SuspensionConfig& cfg, const std::vector<SphereInit
 double estimate_memory_bytes(const SuspensionConfig& cfg, std::size_t spheres, std::size_t markers);
 // The memory this machine can give a process (MemAvailable, or physical memory), bytes.
 double available_memory_bytes();
+// Throws InputError naming the estimate, the size and the available memory if a state of this
+// configuration would need more than 90 % of the available memory. make_state calls it; scenarios
+// call it earlier, before work such as a radius calibration.
+void check_memory(const SuspensionConfig& cfg, std::size_t spheres, std::size_t markers);
 
 // Sets every body's pose and velocity from its kinematics source at time `time` (steps; spheres:
 // from the particle set as it is). Called by make_state (time 0) and by the body-kinematics stage

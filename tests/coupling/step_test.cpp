@@ -1,0 +1,105 @@
+// The system state and the staged step (step/): the stage order and listing, body kinematics from
+// time, the internal-fluid momentum of a sphere whose support spans a whole periodic axis, and the
+// memory estimate's refusal.
+#include "coupling/errors.hpp"
+#include "coupling/step/stages.hpp"
+
+#include "ibm/sphere_surface.hpp"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <numbers>
+#include <sstream>
+
+namespace lbmix::coupling {
+namespace {
+
+SuspensionConfig periodic(int n, double tau = 1.0) {
+  SuspensionConfig c;
+  c.lattice.size = {n, n, n};
+  c.lattice.boundaries = lbm::Boundaries::all_periodic();
+  c.lattice.collision.tau = tau;
+  return c;
+}
+
+TEST(TimeStep, StagesRunInTheDocumentedOrderAndAreListed) {
+  auto state = make_state(periodic(16), {});
+  auto step = make_coupled_step(state);
+  ASSERT_EQ(step.size(), 5u);
+  const char* names[] = {"fluid", "ib_forcing", "body_loads", "particles", "body_kinematics"};
+  for (std::size_t i = 0; i < 5; ++i)
+    EXPECT_EQ(step.stage(i).info().name, names[i]);
+  std::ostringstream os;
+  step.describe(os);
+  for (const char* n : names)
+    EXPECT_NE(os.str().find(n), std::string::npos) << os.str();
+  EXPECT_NE(os.str().find("reads:"), std::string::npos);
+  EXPECT_NE(os.str().find("writes:"), std::string::npos);
+  step.advance(state);
+  step.advance(state);
+  EXPECT_EQ(state.step, 2);
+  EXPECT_EQ(state.fluid->time(), 2);
+  EXPECT_EQ(step.timers().calls(0), 2);
+}
+
+TEST(BodyKinematics, RotatingBodyPoseFollowsTheTime) {
+  BodyInit b;
+  b.name = "paddle";
+  b.markers.add({3.0, 0.0, 0.0}, 1.0);
+  b.kinematics = BodyKinematics::Rotating;
+  b.centre = {8.0, 8.0, 8.0};
+  b.angular_velocity = {0.0, 0.0, -0.01}; // clockwise seen from +z
+  auto state = make_state(periodic(16), {}, {b});
+  auto step = make_coupled_step(state);
+  ASSERT_EQ(state.body_count(), 1u);
+  for (int k = 0; k < 25; ++k)
+    step.advance(state);
+  // After 25 steps the pose is the one at t = 25: angle -0.25 about z, from the time itself.
+  const auto& r = state.bodies.rotation[0];
+  EXPECT_NEAR(r[0], std::cos(0.25), 1e-15);
+  EXPECT_NEAR(r[3], -std::sin(0.25), 1e-15); // R e_x = (cos, -sin, 0)
+  EXPECT_EQ(state.bodies.centre[0][0], 8.0);
+  EXPECT_EQ(state.bodies.omega[2][0], -0.01);
+  // The impeller's torque is a body load like any other (nonzero once the fluid is stirred).
+  EXPECT_TRUE(std::isfinite(state.loads.torque[2][0]));
+  EXPECT_NE(state.loads.torque[2][0], 0.0);
+}
+
+TEST(BodyLoads, InternalMomentumUsesTheMinimumImageWhenTheSupportSpansThePeriod) {
+  // A sphere of radius 4 in a 12^3 periodic box: its support box (radius + kernel reach + 1 = 6.5
+  // each side) is wider than the box and clamped to it. In a fluid moving uniformly with the
+  // sphere, the internal momentum is U times the volume of the weight phi = clamp(a + 1/2 - r, 0, 1),
+  // (4 pi/3)(a^3 + a/4) (its linear ramp across the surface). The sphere sits across the periodic
+  // faces, so that a third of it lies in the box's far side: without the minimum image those cells
+  // would be dropped.
+  const double U = 0.01;
+  SphereInit s;
+  s.position = {0.7, 11.2, 5.3};
+  s.radius = s.input_radius = 4.0;
+  s.velocity = {U, 0.0, 0.0};
+  s.density = 2.0;
+  auto state = make_state(periodic(12), {s});
+  state.fluid->initialise([&](int, int, int) { return lbm::Macroscopic<double>{1.0, {U, 0.0, 0.0}}; });
+  auto step = make_coupled_step(state);
+  step.advance(state);
+  const double volume = 4.0 / 3.0 * std::numbers::pi * (64.0 + 1.0);
+  EXPECT_NEAR(state.internal_p[0][0] / (U * volume), 1.0, 0.003); // the grid sum of phi, to O(dx^2 / a^2)
+  EXPECT_NEAR(state.internal_p[0][1], 0.0, 1e-3 * U * volume);
+}
+
+TEST(MakeState, RefusesWhatDoesNotFitTheMemoryNamingTheEstimate) {
+  auto c = periodic(16);
+  c.lattice.size = {4096, 4096, 4096};
+  try {
+    (void)make_state(c, {});
+    FAIL() << "a 4096^3 box was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("needs about"), std::string::npos) << m;
+    EXPECT_NE(m.find("GiB"), std::string::npos) << m;
+  }
+  EXPECT_GT(estimate_memory_bytes(c, 0, 0), 4096.0 * 4096 * 4096 * 200);
+}
+
+} // namespace
+} // namespace lbmix::coupling
