@@ -1,6 +1,7 @@
 // The `lbmix` command: one subcommand per file (design.md), exit codes 0 / 2 (bad input) / 3
 // (numerical failure).
 #include "coupling/errors.hpp"
+#include "coupling/io/h5.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>
@@ -8,6 +9,7 @@
 #include <stdexcept>
 
 int main(int argc, char** argv) {
+  lbmix::coupling::h5_no_cleanup_at_exit();
   CLI::App app{"lbmix: particle-resolved simulation of dense solid-liquid suspensions\n"
                "(lattice Boltzmann + immersed boundaries + hard-sphere collisions and lubrication)"};
   app.require_subcommand(1);

@@ -68,6 +68,9 @@ int exit_code_for(const coupling::RunResult& r) {
     return 3;
   case coupling::RunStatus::Interrupted:
     return 128 + r.signal;
+  case coupling::RunStatus::OutputFailed:
+    fmt::print(stderr, "lbmix: error: {}\n", r.message);
+    return 1;
   }
   return 1;
 }

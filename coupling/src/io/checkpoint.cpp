@@ -43,8 +43,8 @@ std::string CheckpointReader::dataset(std::string_view name) {
 void CheckpointWriter::commit() {
   if (!file_)
     throw std::logic_error(fmt::format("checkpoint '{}' committed twice", path_.string()));
-  file_->flush();
-  file_.reset(); // closes the file: HDF5 writes its metadata on close
+  file_->close(); // HDF5 writes its metadata here: a failure (disk full) throws, the old checkpoint stays
+  file_.reset();
   std::filesystem::rename(tmp_, path_);
 }
 

@@ -192,7 +192,18 @@ bool H5File::exists(std::string_view object) const {
 }
 
 void H5File::flush() {
-  H5Fflush(file_.get(), H5F_SCOPE_GLOBAL);
+  if (file_.valid() && H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0)
+    throw std::runtime_error(fmt::format("HDF5: flushing '{}' failed", path_.string()));
+}
+
+void H5File::close() {
+  if (!file_.valid())
+    return;
+  const herr_t flushed = H5Fflush(file_.get(), H5F_SCOPE_GLOBAL);
+  const herr_t closed = H5Fclose(file_.release());
+  if (flushed < 0 || closed < 0)
+    throw std::runtime_error(
+        fmt::format("HDF5: closing '{}' failed (its last writes did not reach the disk)", path_.string()));
 }
 
 hid_t H5File::open_object(std::string_view object, H5Id& holder) const {
@@ -449,6 +460,10 @@ LBMIX_H5_INSTANTIATE(std::uint64_t)
 LBMIX_H5_INSTANTIATE(std::uint32_t)
 LBMIX_H5_INSTANTIATE(std::uint8_t)
 #undef LBMIX_H5_INSTANTIATE
+
+void h5_no_cleanup_at_exit() {
+  H5dont_atexit();
+}
 
 std::string step_group(std::string_view parent, long long index) {
   std::string p(parent);

@@ -49,6 +49,8 @@ std::string_view to_string(RunStatus s) {
     return "interrupted";
   case RunStatus::Failed:
     return "numerical_failure";
+  case RunStatus::OutputFailed:
+    return "output_failed";
   }
   return "?";
 }
@@ -117,16 +119,23 @@ void RunDriver::write_checkpoint() {
   if (cfg_.checkpoint.empty())
     return;
   auto scope = timers_.scope(t_checkpoint_);
-  CheckpointWriter w(cfg_.checkpoint);
-  w.write_scalar("format", "lbmix checkpoint");
-  w.write_scalar("format_version", checkpoint_format);
-  w.write_scalar("code_version", version_string());
-  w.write_scalar("identity", cfg_.identity);
-  save_state(w, state_);
-  step_.save(w);
-  for (const auto* o : observers_)
-    o->save(w, "observer/" + o->name() + "/");
-  w.commit();
+  try {
+    CheckpointWriter w(cfg_.checkpoint);
+    w.write_scalar("format", "lbmix checkpoint");
+    w.write_scalar("format_version", checkpoint_format);
+    w.write_scalar("code_version", version_string());
+    w.write_scalar("identity", cfg_.identity);
+    save_state(w, state_);
+    step_.save(w);
+    for (const auto* o : observers_)
+      o->save(w, "observer/" + o->name() + "/");
+    w.commit();
+  } catch (const std::exception& e) {
+    throw OutputError(
+        fmt::format("writing the checkpoint '{}' at step {} failed ({}); the previous checkpoint is "
+                    "kept",
+                    cfg_.checkpoint.string(), state_.step, e.what()));
+  }
 }
 
 namespace {
@@ -151,10 +160,9 @@ std::unique_ptr<CheckpointReader> open_checkpoint(const std::filesystem::path& c
       throw InputError("not an lbmix checkpoint");
     const long long v = r->scalar_int("format_version");
     if (v > checkpoint_format)
-      throw InputError(
-          fmt::format("written in checkpoint format {} by lbmix {}; this lbmix ({}) reads format {} "
-                      "and older",
-                      v, r->scalar_string("code_version"), version_string(), checkpoint_format));
+      throw InputError(fmt::format("written in checkpoint format {} by {}; this build ({}) reads format {} "
+                                   "and older",
+                                   v, r->scalar_string("code_version"), version_string(), checkpoint_format));
     if (v < checkpoint_format)
       throw InputError(fmt::format("written in the older checkpoint format {} (this lbmix reads {})", v,
                                    checkpoint_format));
@@ -272,16 +280,23 @@ RunResult RunDriver::run() {
   } catch (const NumericalError& e) {
     res.status = RunStatus::Failed;
     res.message = e.what();
+  } catch (const OutputError& e) {
+    res.status = RunStatus::OutputFailed;
+    res.message = e.what();
   }
   res.steps_run = state_.step - first;
   res.wall_s = wall();
-  {
-    phase.step = state_.step;
-    phase.last = true;
-    auto scope = timers_.scope(t_observe_);
-    for (auto* o : observers_)
+  phase.step = state_.step;
+  phase.last = true;
+  for (auto* o : observers_)
+    try {
       o->on_finish(state_, phase);
-  }
+    } catch (const OutputError& e) {
+      if (res.status != RunStatus::OutputFailed) {
+        res.status = RunStatus::OutputFailed;
+        res.message = e.what();
+      }
+    }
   if (res.status == RunStatus::Completed || res.status == RunStatus::Stopped ||
       res.status == RunStatus::Interrupted)
     progress.finish(state_.step, cfg_.sim_time(state_.step), cfg_.time_unit.c_str());

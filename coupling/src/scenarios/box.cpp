@@ -227,9 +227,16 @@ RunCaseResult run_case(const CaseConfig& c_in, const RunCaseOptions& o) {
   json.set("sphere_kinetic_energy", particles::kinetic_energy(state.spheres));
   json.set("markers", static_cast<long long>(state.bodies.marker_count()));
   add_sphere_figures(json, state, c.units);
-  out->write_summary(json);
-  if (!o.json.empty())
-    json.write(o.json);
+  try {
+    out->write_summary(json);
+    if (!o.json.empty())
+      json.write(o.json);
+  } catch (const std::exception& e) {
+    if (res.run.status != RunStatus::OutputFailed) { // the first failure is the one to report
+      res.run.status = RunStatus::OutputFailed;
+      res.run.message = fmt::format("writing summary.json failed: {}", e.what());
+    }
+  }
   if (res.run.status == RunStatus::Completed)
     folder->discard_previous();
   if (o.log) {

@@ -34,7 +34,13 @@ double drag_coefficient(const DragRunResult& r, double a, double nu) {
 namespace {
 
 // Samples the superficial velocity U = (1/N^3) sum rho u every `interval` steps and stops the run
-// once the Aitken-extrapolated U changes by less than `tolerance` (relative) between samples.
+// once the steady state is known to `tolerance` (relative). The approach to it is dominated by one
+// slow exponential mode: successive differences of U shrink by a constant ratio r per sample, and
+// Aitken's delta-squared extrapolation of three samples gives the limit. That mode can be much
+// slower than the box's slowest viscous mode (a = 7 at nu = 0.003 in box 35: r = 0.956 per sample,
+// a decay time of 58 000 steps against 10 300 for the viscous mode), so the extrapolation is used
+// whenever r has settled (two successive ratios within 10 % of 1 - r of each other), however close
+// to 1 it is; the run stops when two successive extrapolations agree to `tolerance`.
 class DragConvergence final : public Observer {
 public:
   DragConvergence(long long interval, double tolerance, double cells, std::ostream* log)
@@ -48,14 +54,19 @@ public:
       throw NumericalError("calibration run diverged (non-finite velocity)");
     if (u_.size() < 3)
       return ObserverAction::Continue;
-    const double u1 = u_[u_.size() - 3], u2 = u_[u_.size() - 2], u3 = u_[u_.size() - 1];
+    const std::size_t k = u_.size();
+    const double u1 = u_[k - 3], u2 = u_[k - 2], u3 = u_[k - 1];
     const double d1 = u2 - u1, d2 = u3 - u2;
-    const bool geometric = d1 != 0.0 && d2 / d1 > 0.0 && d2 / d1 < 0.95;
-    extrap_ = geometric ? u3 - d2 * d2 / (d2 - d1) : u3;
+    const double r = d1 != 0.0 ? d2 / d1 : NAN;
+    const bool settled = std::isfinite(r) && std::isfinite(prev_ratio_) && r > 0.0 && r < 1.0 &&
+                         std::abs(r - prev_ratio_) < 0.1 * (1.0 - r);
+    prev_ratio_ = r;
+    extrap_ = settled ? u3 - d2 * d2 / (d2 - d1) : u3;
     if (std::abs(d2) < tolerance_ * std::abs(u3) * 1e-3)
       extrap_ = u3; // converged directly
     if (log_)
-      *log_ << fmt::format("    step {:>8d}  U = {:.8e}  extrapolated {:.8e}\n", p.step, u3, extrap_);
+      *log_ << fmt::format("    step {:>8d}  U = {:.8e}  ratio {:.5f}  extrapolated {:.8e}\n", p.step, u3, r,
+                           extrap_);
     const bool done =
         std::isfinite(prev_extrap_) && std::abs(extrap_ - prev_extrap_) < tolerance_ * std::abs(extrap_);
     prev_extrap_ = extrap_;
@@ -68,7 +79,7 @@ private:
   double tolerance_, cells_;
   std::ostream* log_;
   std::vector<double> u_;
-  double prev_extrap_ = NAN, extrap_ = NAN;
+  double prev_extrap_ = NAN, extrap_ = NAN, prev_ratio_ = NAN;
 };
 
 } // namespace

@@ -29,6 +29,12 @@ public:
   ~H5Id() { reset(); }
   void reset();
   hid_t get() const { return id_; }
+  // Gives up ownership without closing (the caller closes).
+  hid_t release() {
+    const hid_t id = id_;
+    id_ = H5I_INVALID_HID;
+    return id;
+  }
   bool valid() const { return id_ >= 0; }
 
 private:
@@ -54,7 +60,9 @@ public:
   const std::filesystem::path& path() const { return path_; }
   bool exists(std::string_view object) const;
   void flush();
-  void close() { file_.reset(); }
+  // Flushes and closes; throws std::runtime_error naming the file if either fails (a full disk
+  // shows here: HDF5 writes its metadata at the flush). The destructor closes without checking.
+  void close();
 
   // Attributes on `object` ("/" for the file, or a group or dataset, created as a group if absent).
   // Strings are variable-length UTF-8 (h5py reads them as str).
@@ -113,6 +121,11 @@ private:
   H5Id file_;
   std::filesystem::path path_;
 };
+
+// Call first in a program: HDF5 then does not run its clean-up at exit. Every file is closed by its
+// owner (RAII); a file whose write failed (disk full) cannot be closed cleanly, and HDF5's exit
+// handler then crashes trying to flush it again (a segmentation fault after the error message).
+void h5_no_cleanup_at_exit();
 
 // "/parent/0000000042": the group of output step `index` under `parent`, zero-padded to ten
 // digits so that h5ls and h5py list steps in order up to 10^10 steps.

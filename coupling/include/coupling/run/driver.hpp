@@ -56,8 +56,12 @@ public:
   virtual void load(const CheckpointReader&, const std::string& /*prefix*/) {}
 };
 
-enum class RunStatus { Completed, Stopped, Interrupted, Failed };
-std::string_view to_string(RunStatus s); // "ok", "stopped", "interrupted", "numerical_failure"
+// Failed: a numerical failure (exit 3); OutputFailed: writing the results or a checkpoint failed
+// (disk full ...; exit 1), everything written before stays readable and the last good checkpoint
+// is kept.
+enum class RunStatus { Completed, Stopped, Interrupted, Failed, OutputFailed };
+std::string_view
+to_string(RunStatus s); // "ok", "stopped", "interrupted", "numerical_failure", "output_failed"
 
 struct RunResult {
   RunStatus status = RunStatus::Completed;
