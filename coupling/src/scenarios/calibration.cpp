@@ -35,12 +35,11 @@ namespace {
 
 // Samples the superficial velocity U = (1/N^3) sum rho u every `interval` steps and stops the run
 // once the steady state is known to `tolerance` (relative). The approach to it is dominated by one
-// slow exponential mode: successive differences of U shrink by a constant ratio r per sample, and
-// Aitken's delta-squared extrapolation of three samples gives the limit. That mode can be much
-// slower than the box's slowest viscous mode (a = 7 at nu = 0.003 in box 35: r = 0.956 per sample,
-// a decay time of 58 000 steps against 10 300 for the viscous mode), so the extrapolation is used
-// whenever r has settled (two successive ratios within 10 % of 1 - r of each other), however close
-// to 1 it is; the run stops when two successive extrapolations agree to `tolerance`.
+// slow exponential mode (run_drag chooses the interval from it): successive differences of U shrink
+// by a constant ratio r per sample, and Aitken's delta-squared extrapolation of three samples gives
+// the limit. It is used whenever r has settled (two successive ratios within 10 % of 1 - r of each
+// other), however close to 1 it is, so that a mode slower than estimated is still extrapolated;
+// the run stops when two successive extrapolations agree to `tolerance`.
 class DragConvergence final : public Observer {
 public:
   DragConvergence(long long interval, double tolerance, double cells, std::ostream* log)
@@ -116,9 +115,15 @@ DragRunResult run_drag(const DragRunConfig& cfg) {
   SystemState state = make_state(sc, {s});
   TimeStep step = make_coupled_step(state);
 
-  // Samples of U a quarter of the slowest viscous decay time apart; Aitken's delta-squared
-  // extrapolation of three samples removes the dominant exponential transient.
-  const long long interval = std::max<long long>(20, std::llround(N * N / (4 * M_PI * M_PI * nu) / 4));
+  // Samples of U a quarter of the slowest relaxation time apart; Aitken's delta-squared
+  // extrapolation of three samples removes the dominant exponential transient. Two times compete:
+  // the box's slowest viscous mode, N^2/(4 pi^2 nu), and the Darcy relaxation of the mean flow
+  // through the array, rho dU/dt = f - (6 pi mu a K/N^3) U, i.e. N^3/(6 pi nu a K), which is the
+  // slower one for a sparse array at low viscosity (a = 7, nu = 0.003, box 35: 50 000 steps
+  // against 10 300; measured 58 000).
+  const double viscous_time = N * N / (4 * M_PI * M_PI * nu);
+  const double darcy_time = double(N) * N * N / (6 * M_PI * nu * a0 * K0);
+  const long long interval = std::max<long long>(20, std::llround(std::max(viscous_time, darcy_time) / 4));
   const double cells = double(N) * N * N;
   DragConvergence conv(interval, cfg.tolerance, cells, cfg.log);
   DriverConfig dc;
