@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   lbmix::apps::register_calibrate(app, action);
   lbmix::apps::register_run(app, action);
   lbmix::apps::register_settle(app, action);
+  lbmix::apps::register_tank(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -19,6 +19,7 @@ void register_bench(CLI::App& app, Action& action);
 void register_calibrate(CLI::App& app, Action& action);
 void register_run(CLI::App& app, Action& action);
 void register_settle(CLI::App& app, Action& action);
+void register_tank(CLI::App& app, Action& action);
 
 // Checks before a run that `path` (if not empty) can be written: its folder exists and is
 // writable. Throws coupling::InputError naming the option and the path otherwise (exit 2), so that

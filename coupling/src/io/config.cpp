@@ -527,6 +527,49 @@ std::array<double, 3> ConfigReader::get_vec3(std::string_view key_sv,
   return v;
 }
 
+std::vector<double> ConfigReader::get_double_list(std::string_view key_sv,
+                                                  std::optional<std::vector<double>> def, double min,
+                                                  double max, std::size_t multiple_of,
+                                                  std::string_view unit) {
+  const std::string key(key_sv);
+  const std::string what =
+      fmt::format("an array of numbers{}, each in {}",
+                  multiple_of > 1 ? fmt::format(" (a multiple of {} of them)", multiple_of) : std::string(),
+                  range_text(min, max, unit));
+  const toml::node* n = impl_->lookup(key, def.has_value(), what);
+  std::vector<double> v = def.value_or(std::vector<double>{});
+  if (n != nullptr) {
+    const auto* a = n->as_array();
+    std::vector<double> got;
+    bool ok = a != nullptr && (multiple_of < 2 || a->size() % multiple_of == 0);
+    for (std::size_t i = 0; ok && i < a->size(); ++i) {
+      if (const auto* f = a->get(i)->as_floating_point())
+        got.push_back(f->get());
+      else if (const auto* k = a->get(i)->as_integer())
+        got.push_back(static_cast<double>(k->get()));
+      else
+        ok = false;
+    }
+    if (!ok) {
+      impl_->problem(key, n, fmt::format("{} = {} has the wrong type: expected {}", key, show(*n), what));
+      return v;
+    }
+    for (double g : got)
+      if (!(g >= min && g <= max)) {
+        impl_->problem(key, n, fmt::format("{} = {} is out of range; accepted {}", key, show(*n), what));
+        return v;
+      }
+    v = got;
+  }
+  if (n != nullptr || def) {
+    toml::array arr;
+    for (double x : v)
+      arr.push_back(x);
+    impl_->record(key, std::move(arr));
+  }
+  return v;
+}
+
 std::size_t ConfigReader::table_count(std::string_view key_sv) {
   const std::string key(key_sv);
   const toml::node* n = impl_->lookup(key, true, "");

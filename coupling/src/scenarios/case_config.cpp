@@ -104,6 +104,14 @@ void read_fluid(ConfigReader& r, SuspensionConfig& sc) {
                                            "(nu = (tau - 1/2)/3); accepted: tau in (0.5, 30]",
                                            cc.tau));
   }
+  read_collision_section(r, cc);
+  sc.body_force = r.get_vec3("fluid.body_force", sc.body_force, -1.0, 1.0, "lattice force density");
+}
+
+} // namespace
+
+void read_collision_section(ConfigReader& r, lbm::CollisionConfig& cc) {
+  const lbm::CollisionConfig def{};
   cc.kind = r.get_enum("fluid.collision", std::optional(def.kind), collision_choices());
   cc.magic = r.get_double("fluid.magic", def.magic, 1e-6, 100.0);
   // MRT rates: closed ranges here, lbm::validate (below) rejects the ends of (0, 2).
@@ -112,10 +120,9 @@ void read_fluid(ConfigReader& r, SuspensionConfig& sc) {
   cc.mrt.s_q = r.get_double("fluid.mrt.s_q", def.mrt.s_q, 0.0, 2.0);
   cc.mrt.s_pi = r.get_double("fluid.mrt.s_pi", def.mrt.s_pi, 0.0, 2.0);
   cc.mrt.s_m = r.get_double("fluid.mrt.s_m", def.mrt.s_m, 0.0, 2.0);
-  sc.body_force = r.get_vec3("fluid.body_force", sc.body_force, -1.0, 1.0, "lattice force density");
 }
 
-void read_ibm(ConfigReader& r, SuspensionConfig& sc) {
+void read_ibm_section(ConfigReader& r, SuspensionConfig& sc) {
   const SuspensionConfig def{};
   sc.kernel = r.get_enum("ibm.kernel", std::optional(def.kernel), kernel_choices());
   // Suspension accepts (0.05, 2]; below 0.1 the marker count explodes for nothing.
@@ -124,11 +131,12 @@ void read_ibm(ConfigReader& r, SuspensionConfig& sc) {
   sc.forcing_tolerance = r.get_double("ibm.tolerance", def.forcing_tolerance, 0.0, 1.0, "lattice velocity");
 }
 
-void read_particles(ConfigReader& r, SuspensionConfig& sc) {
+void read_particle_section(ConfigReader& r, SuspensionConfig& sc, bool with_gravity) {
   const SuspensionConfig def{};
-  sc.gravity = vec(r.get_vec3("particles.gravity",
-                              std::array<double, 3>{def.gravity[0], def.gravity[1], def.gravity[2]}, -1.0,
-                              1.0, "lattice acceleration"));
+  if (with_gravity)
+    sc.gravity = vec(r.get_vec3("particles.gravity",
+                                std::array<double, 3>{def.gravity[0], def.gravity[1], def.gravity[2]}, -1.0,
+                                1.0, "lattice acceleration"));
   sc.collision.restitution = r.get_double("particles.restitution", def.collision.restitution, 0.0, 1.0);
   sc.collision.friction = r.get_double("particles.friction", def.collision.friction, 0.0, 10.0);
   sc.lubrication = r.get_bool("particles.lubrication", def.lubrication);
@@ -147,6 +155,8 @@ void read_particles(ConfigReader& r, SuspensionConfig& sc) {
                               {"split_derivative", ParticleIntegrator::SplitDerivative},
                               {"rigid_internal_fluid", ParticleIntegrator::RigidInternalFluid}});
 }
+
+namespace {
 
 void read_spheres(ConfigReader& r, CaseConfig& c) {
   const SphereInit def{};
@@ -208,9 +218,10 @@ void read_spheres(ConfigReader& r, CaseConfig& c) {
   }
 }
 
-void read_run(ConfigReader& r, CaseConfig& c) {
-  const RunControl def{};
-  auto& rc = c.run;
+} // namespace
+
+void read_run_section(ConfigReader& r, RunControl& rc, const std::array<int, 3>& size,
+                      const RunControl& def) {
   const long long big = 1'000'000'000'000LL;
   rc.steps = r.get_int("run.steps", def.steps, 0, big, "time steps");
   rc.output_interval =
@@ -219,7 +230,7 @@ void read_run(ConfigReader& r, CaseConfig& c) {
   rc.field_interval = r.get_int("run.field_interval", def.field_interval, 0, big, "time steps (0: none)");
   const auto axis = r.get_choice("run.slice_axis", "y", {"x", "y", "z"});
   rc.slice_axis = axis == "x" ? 0 : axis == "y" ? 1 : 2;
-  const int n = c.suspension.lattice.size[rc.slice_axis];
+  const int n = size[std::size_t(rc.slice_axis)];
   rc.slice_index = int(r.get_int("run.slice_index", n / 2, 0, n - 1, "node index"));
   rc.sphere_series_max = r.get_int("run.sphere_series_max", def.sphere_series_max, 0, 1'000'000, "spheres");
   rc.progress_interval_s = r.get_double("run.progress_interval_s", def.progress_interval_s, 0.0, 1e6, "s");
@@ -233,6 +244,8 @@ void read_run(ConfigReader& r, CaseConfig& c) {
       r.get_double("run.checkpoint_wall_interval_s", def.checkpoint_wall_interval_s, 0.0, 1e9,
                    "wall seconds (0: none by time)");
 }
+
+namespace {
 
 void read_units(ConfigReader& r, CaseConfig& c) {
   if (!r.has("units"))
@@ -253,9 +266,11 @@ void read_units(ConfigReader& r, CaseConfig& c) {
 } // namespace
 
 std::string case_identity(const std::string& toml) {
-  // Drops the [run] keys that a continuation may change; everything else must match.
+  // Drops the keys that a continuation may change ([run] steps and intervals, [tank] revolutions);
+  // everything else must match.
   static const char* const kFree[] = {"steps", "checkpoint_interval", "checkpoint_wall_interval_s",
                                       "progress_interval_s"};
+  static const char* const kFreeTank[] = {"revolutions"};
   std::string out, section;
   std::size_t pos = 0;
   while (pos < toml.size()) {
@@ -273,14 +288,19 @@ std::string case_identity(const std::string& toml) {
       continue;
     }
     bool skip = false;
-    if (section == "[run]")
-      for (const char* k : kFree) {
-        const std::string key(k);
-        if (line.compare(first, key.size(), key) == 0) {
-          const auto after = line.find_first_not_of(" \t", first + key.size());
-          skip = after != std::string::npos && line[after] == '=';
-        }
+    auto drop = [&](const char* k) {
+      const std::string key(k);
+      if (line.compare(first, key.size(), key) == 0) {
+        const auto after = line.find_first_not_of(" \t", first + key.size());
+        skip = skip || (after != std::string::npos && line[after] == '=');
       }
+    };
+    if (section == "[run]")
+      for (const char* k : kFree)
+        drop(k);
+    if (section == "[tank]")
+      for (const char* k : kFreeTank)
+        drop(k);
     if (!skip)
       out += line + "\n";
   }
@@ -342,10 +362,10 @@ CaseConfig read_case(ConfigReader& r) {
   c.source = r.source_name();
   read_domain_and_boundaries(r, c.suspension.lattice);
   read_fluid(r, c.suspension);
-  read_ibm(r, c.suspension);
-  read_particles(r, c.suspension);
+  read_ibm_section(r, c.suspension);
+  read_particle_section(r, c.suspension, true);
   read_spheres(r, c);
-  read_run(r, c);
+  read_run_section(r, c.run, c.suspension.lattice.size, RunControl{});
   read_units(r, c);
 
   // Whole-case checks, on values that read cleanly (a wrong value was replaced by its default).

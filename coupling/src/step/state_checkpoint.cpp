@@ -169,6 +169,7 @@ void load_state(const CheckpointReader& r, SystemState& s) {
   for (std::size_t c = 0; c < s.contacts.size(); ++c)
     s.contacts[c].contact.set_state(r.read<std::uint8_t>(fmt::format("contacts/{}", c)));
   update_body_poses(s, s.step);
+  ibm::pose_markers(s.bodies, s.markers);
 }
 
 } // namespace lbmix::coupling

@@ -249,6 +249,11 @@ SystemState make_state(const SuspensionConfig& cfg_in, const std::vector<SphereI
   s.fluid->initialise([](int, int, int) { return lbm::Macroscopic<double>{1.0, {0.0, 0.0, 0.0}}; });
   s.supports.mask.assign(s.fluid->cells(), 0);
 
+  for (int a = 0; a < 3;
+       ++a) { // zero loads until the first step computes them (observers read them at step 0)
+    s.loads.force[a].assign(s.body_count(), 0.0);
+    s.loads.torque[a].assign(s.body_count(), 0.0);
+  }
   s.ib_force.assign(n, Eigen::Vector3d::Zero());
   s.ib_torque.assign(n, Eigen::Vector3d::Zero());
   s.lub_force.assign(n, Eigen::Vector3d::Zero());
@@ -259,6 +264,7 @@ SystemState make_state(const SuspensionConfig& cfg_in, const std::vector<SphereI
   s.prev_internal_p = s.internal_p;
   s.prev_internal_l = s.internal_l;
   update_body_poses(s, 0);
+  ibm::pose_markers(s.bodies, s.markers); // (the forcing poses them each step; observers see them at step 0)
   return s;
 }
 

@@ -62,6 +62,10 @@ public:
   // An array of three numbers, each within [min, max].
   std::array<double, 3> get_vec3(std::string_view key, std::optional<std::array<double, 3>> def, double min,
                                  double max, std::string_view unit = "");
+  // An array of numbers, each within [min, max], whose length is a multiple of `multiple_of` (e.g.
+  // 2 for a list of [start, end] windows written flat).
+  std::vector<double> get_double_list(std::string_view key, std::optional<std::vector<double>> def, double min,
+                                      double max, std::size_t multiple_of = 1, std::string_view unit = "");
   // Number of tables in the array of tables `key` ([[key]] in TOML); 0 if absent. Marks `key`
   // as known; the keys inside each element must still be asked for.
   std::size_t table_count(std::string_view key);

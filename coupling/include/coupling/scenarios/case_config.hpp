@@ -62,6 +62,14 @@ CaseConfig read_case_file(const std::filesystem::path& file, const std::vector<s
 CaseConfig read_case_string(std::string_view toml_text, std::string source_name = "<string>",
                             const std::vector<std::string>& overrides = {});
 
+// The sections shared with other scenarios' case files (the tank): [fluid] collision keys (not nu,
+// tau or body_force), [ibm], [particles] (gravity only if with_gravity), [run] (with the defaults
+// `def`; the slice index is checked against `size`).
+void read_collision_section(ConfigReader& r, lbm::CollisionConfig& cc);
+void read_ibm_section(ConfigReader& r, SuspensionConfig& sc);
+void read_particle_section(ConfigReader& r, SuspensionConfig& sc, bool with_gravity);
+void read_run_section(ConfigReader& r, RunControl& rc, const std::array<int, 3>& size, const RunControl& def);
+
 // A problem found in a case: the key it concerns and the message.
 struct CaseProblem {
   std::string key;

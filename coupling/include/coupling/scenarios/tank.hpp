@@ -15,6 +15,7 @@
 // Lattice geometry: nodes 0 .. L-1 across, 0 .. H-1 up; the walls are the half-way planes at -1/2
 // and L - 1/2 (H - 1/2), so the floor is z = -1/2, heights above the floor are z + 1/2, and the
 // impeller centre is ((L-1)/2, (L-1)/2, (H-1)/2).
+#include "coupling/io/flat_json.hpp"
 #include "coupling/io/units.hpp"
 #include "coupling/run/driver.hpp"
 #include "coupling/scenarios/case_config.hpp"
@@ -30,21 +31,21 @@
 namespace lbmix::coupling {
 
 struct TankKind {
-  double radius_over_a0 = 1.0;  // a_k / a0
-  double density_ratio = 2.5;   // rho_s,k / rho
-  double mass_share = 1.0;      // share of the solids mass (normalised over the kinds)
-  double input_radius = 0.0;    // a_g in lattice spacings; 0: calibrated at the tank's viscosity
+  double radius_over_a0 = 1.0; // a_k / a0
+  double density_ratio = 2.5;  // rho_s,k / rho
+  double mass_share = 1.0;     // share of the solids mass (normalised over the kinds)
+  double input_radius = 0.0;   // a_g in lattice spacings; 0: calibrated at the tank's viscosity
 };
 
 // The time windows and moments of the diagnostics, in revolutions (tN).
 struct TankDiagnosticsConfig {
-  double interval_revolutions = 0.05;              // sampling of series, profiles and planes
+  double interval_revolutions = 0.05; // sampling of series, profiles and planes
   std::vector<std::array<double, 2>> profile_windows{{0, 2}, {4, 6}, {8, 10}, {18, 20}, {28, 30}, {48, 50}};
-  std::array<double, 2> average_window{20, 50};    // Figs. 6, 7, 10, 11, 12 (the paper: tN = 20-50)
-  std::vector<double> slip_times{21, 50};          // Fig. 4 (the paper: tN = 21 and 50)
-  double near_bottom_over_a0 = 1.01;               // Fig. 11: z_p <= 1.01 a0 above the floor
-  double still_speed_over_tip = 5e-3;              // Fig. 11: |u_p| <= 5e-3 v_tip is "still"
-  double angle_resolved_degrees = 45;              // Fig. 12: impeller position (mod 90 degrees)
+  std::array<double, 2> average_window{20, 50}; // Figs. 6, 7, 10, 11, 12 (the paper: tN = 20-50)
+  std::vector<double> slip_times{21, 50};       // Fig. 4 (the paper: tN = 21 and 50)
+  double near_bottom_over_a0 = 1.01;            // Fig. 11: z_p <= 1.01 a0 above the floor
+  double still_speed_over_tip = 5e-3;           // Fig. 11: |u_p| <= 5e-3 v_tip is "still"
+  double angle_resolved_degrees = 45;           // Fig. 12: impeller position (mod 90 degrees)
 };
 
 struct TankConfig {
@@ -61,7 +62,7 @@ struct TankConfig {
   std::optional<double> nu = 0.003;            // [dx^2/dt]
   std::optional<double> steps_per_revolution;  // 1/(N dt)
   std::vector<TankKind> kinds{TankKind{}};
-  double revolutions = 50;                     // run length
+  double revolutions = 50; // run length
   // The bed and the physical example (for the printed SI table only).
   std::uint64_t bed_seed = 1;
   double example_particle_diameter_m = 1e-3; // the paper's 1 mm glass beads
@@ -78,10 +79,10 @@ struct TankConfig {
 
 // The tank in lattice units, derived from a TankConfig.
 struct TankGeometry {
-  int width = 0;                   // L [dx] (nodes across)
-  int height = 0;                  // H [dx] (nodes up)
-  double impeller_diameter = 0;    // D [dx]
-  double a0 = 0;                   // [dx]
+  int width = 0;                // L [dx] (nodes across)
+  int height = 0;               // H [dx] (nodes up)
+  double impeller_diameter = 0; // D [dx]
+  double a0 = 0;                // [dx]
   double nu = 0, tau = 0;
   double steps_per_revolution = 0; // 1/N
   double revolutions_per_step = 0; // N
@@ -91,15 +92,15 @@ struct TankGeometry {
   double mean_density_ratio = 0;   // volume-averaged rho_s/rho (theta's)
   std::array<double, 3> impeller_centre{0, 0, 0};
   ibm::PitchedBladeTurbine impeller;
-  double impeller_volume = 0;      // V_i [dx^3] of the geometry built
+  double impeller_volume = 0; // V_i [dx^3] of the geometry built
   std::vector<long long> spheres_per_kind;
   std::vector<double> radius_per_kind, density_per_kind;
   double solids_volume = 0, solids_fraction = 0; // V_s, phi = V_s/(L^2 H - V_i)
-  double bed_height_estimate = 0;  // V_s/(L^2 * 0.6): the poured bed at random packing
+  double bed_height_estimate = 0;                // V_s/(L^2 * 0.6): the poured bed at random packing
   // Reference figures printed at start.
-  double settling_reynolds = 0;    // Re_p_inf = U_inf 2 a0/nu (Schiller-Naumann drag)
-  double zwietering_shields = 0;   // theta_js = s^2 Phi_m^0.26 Ar^-0.1 (2 a0/D)^-0.3, s = 6
-  double archimedes = 0;           // Ar = g (rho_s - rho) (2 a0)^3/(rho nu^2)
+  double settling_reynolds = 0;      // Re_p_inf = U_inf 2 a0/nu (Schiller-Naumann drag)
+  double zwietering_shields = 0;     // theta_js = s^2 Phi_m^0.26 Ar^-0.1 (2 a0/D)^-0.3, s = 6
+  double archimedes = 0;             // Ar = g (rho_s - rho) (2 a0)^3/(rho nu^2)
   double zwietering_speed_ratio = 0; // N_js/N = sqrt(theta_js/theta)
 };
 
