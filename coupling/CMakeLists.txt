@@ -29,6 +29,7 @@ lbmix_add_library(coupling
     src/scenarios/radius_calibration.cpp
     src/scenarios/reference.cpp
     src/scenarios/settling.cpp
+    src/scenarios/tank_diagnostics.cpp
   # HDF5 is public: h5.hpp exposes hid_t so that scenarios can add datasets of their own.
   PUBLIC_DEPS lbmix::lbm lbmix::ibm lbmix::particles fmt::fmt HDF5::HDF5
   PRIVATE_DEPS tomlplusplus::tomlplusplus)

@@ -7,6 +7,7 @@ add_executable(test_coupling
   reference_test.cpp
   restart_test.cpp
   step_test.cpp
+  tank_diagnostics_test.cpp
   units_test.cpp)
 target_link_libraries(test_coupling PRIVATE lbmix::coupling GTest::gtest_main lbmix_options)
 # The reference CSVs are checked against the C++ tables.
