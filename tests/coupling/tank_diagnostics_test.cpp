@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 #include <map>
 #include <numbers>
+#include <omp.h>
 #include <variant>
 
 namespace lbmix::coupling {
@@ -435,57 +436,59 @@ void motion(SystemState& s, long long n, StepReport& r) {
   r.contact.max_overlap_over_radius = 0.01 * double(n % 5);
 }
 
-TEST(TankDiagnostics, ResumedObserverWritesTheSameBits) {
-  test::TempDir dir;
-  const auto g = small_tank(2);
-  std::vector<SphereInit> in;
-  for (int i = 0; i < 5; ++i)
-    in.push_back(sphere(6 + 5 * (i + 1), 40 - 5 * (i + 1), 4 + 3 * (i + 1), 2.5, 2.0 + 0.5 * (i % 2), i % 2));
-  in[0].position[2] = 2.0;
+// Five spheres of two kinds (one on the floor at times) in a sheared fluid, with windows, slip
+// times and the average window inside 80 steps (2 revolutions). One state serves every run: motion()
+// sets everything the observer reads at every step, and the fluid is never stepped.
+struct MovingCase {
+  TankGeometry g = small_tank(2);
   TankDiagnosticsConfig cfg;
-  cfg.interval_revolutions = 0.2; // every 8 steps
-  cfg.profile_windows = {{0, 0.5}, {0.5, 1}, {1, 2}};
-  cfg.average_window = {0.5, 2.0};
-  cfg.slip_times = {0.25, 1.5};
-  auto sheared = [](SystemState& s) {
+  SystemState s;
+  MovingCase() {
+    std::vector<SphereInit> in;
+    for (int i = 0; i < 5; ++i)
+      in.push_back(
+          sphere(6 + 5 * (i + 1), 40 - 5 * (i + 1), 4 + 3 * (i + 1), 2.5, 2.0 + 0.5 * (i % 2), i % 2));
+    in[0].position[2] = 2.0;
+    cfg.interval_revolutions = 0.2; // every 8 steps
+    cfg.profile_windows = {{0, 0.5}, {0.5, 1}, {1, 2}};
+    cfg.average_window = {0.5, 2.0};
+    cfg.slip_times = {0.25, 1.5};
+    s = small_state(g, in);
     s.fluid->initialise([](int x, int y, int z) {
       return lbm::Macroscopic<double>{1.0, {0.001 * z, 0.0005 * x, -0.0002 * y}};
     });
-  };
-  const long long steps = 80, split = 42; // split between two samples (40 and 48)
-  FlatJson straight_json, split_json;
-  {
-    auto s = small_state(g, in);
-    sheared(s);
-    auto out = RunOutput::create(OutputFolder::create(dir.path() / "straight", false), std::nullopt, {});
-    TankDiagnostics d(*out, g, cfg, 5);
-    drive(d, s, 0, steps, motion);
-    d.add_figures(straight_json);
-    EXPECT_EQ(d.angle_resolved_samples(), 6); // steps 25, 35, ..., 75 (45 degrees + k 90)
   }
-  {
-    auto s = small_state(g, in);
-    sheared(s);
-    auto out = RunOutput::create(OutputFolder::create(dir.path() / "split", false), std::nullopt, {});
+  // Steps [from, to] into the output folder `run` (a new one, or resumed at the checkpoint).
+  FlatJson run(const std::filesystem::path& run, long long from, long long to,
+               const std::filesystem::path& checkpoint = {}) {
+    auto out = from == 0 ? RunOutput::create(OutputFolder::create(run, false), std::nullopt, {})
+                         : RunOutput::resume(OutputFolder::open_existing(run), std::nullopt, from - 1);
     TankDiagnostics d(*out, g, cfg, 5);
-    drive(d, s, 0, split, motion);
-    CheckpointWriter w(dir.path() / "checkpoint.h5");
-    d.save(w, "observer/tank/");
-    w.commit();
+    if (from > 0)
+      d.load(CheckpointReader(checkpoint), "observer/tank/");
+    drive(d, s, from, to, motion);
+    if (from == 0 && !checkpoint.empty()) {
+      CheckpointWriter w(checkpoint);
+      d.save(w, "observer/tank/");
+      w.commit();
+    }
+    if (to == 80) {
+      EXPECT_EQ(d.angle_resolved_samples(), 6); // steps 25, 35, ..., 75 (45 degrees + k 90)
+    }
+    FlatJson j;
+    d.add_figures(j);
+    return j;
   }
-  {
-    auto s = small_state(g, in);
-    sheared(s);
-    auto out = RunOutput::resume(OutputFolder::open_existing(dir.path() / "split"), std::nullopt, split);
-    TankDiagnostics d(*out, g, cfg, 5);
-    d.load(CheckpointReader(dir.path() / "checkpoint.h5"), "observer/tank/");
-    drive(d, s, split + 1, steps, motion);
-    d.add_figures(split_json);
-  }
-  EXPECT_EQ(straight_json.dump(), split_json.dump());
-  std::map<std::string, std::vector<double>> a, b;
-  collect(H5File::open_read(dir.path() / "straight" / "run.h5"), "/", a);
-  collect(H5File::open_read(dir.path() / "split" / "run.h5"), "/", b);
+};
+
+std::map<std::string, std::vector<double>> datasets(const std::filesystem::path& run) {
+  std::map<std::string, std::vector<double>> out;
+  collect(H5File::open_read(run / "run.h5"), "/", out);
+  return out;
+}
+
+void expect_same_bits(const std::filesystem::path& a_run, const std::filesystem::path& b_run) {
+  const auto a = datasets(a_run), b = datasets(b_run);
   ASSERT_GE(a.size(), 20u);
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [path, va] : a) {
@@ -496,16 +499,44 @@ TEST(TankDiagnostics, ResumedObserverWritesTheSameBits) {
       ASSERT_EQ(std::memcmp(&va[i], &vb[i], sizeof(double)), 0)
           << path << "[" << i << "]: " << va[i] << " vs " << vb[i];
   }
+}
+
+TEST(TankDiagnostics, ResumedObserverWritesTheSameBits) {
+  test::TempDir dir;
+  MovingCase c;
+  const long long split = 42; // between two samples (40 and 48), in a still period (35-48)
+  const auto straight = c.run(dir.path() / "straight", 0, 80);
+  c.run(dir.path() / "split", 0, split, dir.path() / "checkpoint.h5");
+  const auto resumed = c.run(dir.path() / "split", split + 1, 80, dir.path() / "checkpoint.h5");
+  EXPECT_EQ(straight.dump(), resumed.dump());
+  expect_same_bits(dir.path() / "straight", dir.path() / "split");
   // The test covers what it claims: both slip times, every window, the planes and the still times.
-  for (const char* p : {"/tank/slip/tN_0p25/reynolds_cube_3a", "/tank/slip/tN_1p5/reynolds_cube_4a",
-                        "/tank/profiles/tN_0_0p5/solids_fraction", "/tank/profiles/tN_1_2/spin_over_omega",
-                        "/tank/planes/mid_liquid_speed_over_tip", "/tank/angle_resolved/solids_fraction",
-                        "/tank/near_bottom/still_time_counts", "/series/tank"})
+  const auto a = datasets(dir.path() / "straight");
+  for (const char* p :
+       {"/tank/slip/tN_0p25/reynolds_cube_3a", "/tank/slip/tN_1p5/reynolds_cube_4a",
+        "/tank/profiles/tN_0_0p5/solids_fraction", "/tank/profiles/tN_1_2/spin_over_omega",
+        "/tank/profiles/tN_0p5_2/speed_over_tip", "/tank/planes/mid_liquid_speed_over_tip",
+        "/tank/angle_resolved/solids_fraction", "/tank/near_bottom/still_time_counts", "/series/tank"})
     EXPECT_TRUE(a.count(p)) << p;
   double periods = 0;
-  for (double c : a.at("/tank/near_bottom/still_time_counts"))
-    periods += c;
+  for (double v : a.at("/tank/near_bottom/still_time_counts"))
+    periods += v;
   EXPECT_GE(periods, 2.0);
+}
+
+// The parallel loops (impeller nodes of a plane, the slip cubes, the impeller's cells) write one
+// node or sphere each: 1 and 2 threads give the same bits.
+TEST(TankDiagnostics, OneAndTwoThreadsWriteTheSameBits) {
+  test::TempDir dir;
+  MovingCase c;
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto one = c.run(dir.path() / "t1", 0, 32); // a slip time, 2 plane samples, an angle sample
+  omp_set_num_threads(2);
+  const auto two = c.run(dir.path() / "t2", 0, 32);
+  omp_set_num_threads(before);
+  EXPECT_EQ(one.dump(), two.dump());
+  expect_same_bits(dir.path() / "t1", dir.path() / "t2");
 }
 
 TEST(TankDiagnostics, RefusesASphereTypeBeyondTheKinds) {
