@@ -25,6 +25,10 @@ struct IbmOptions {
   int threads = 0;
   std::string json;
 };
+struct CoupledOptions {
+  coupling::CoupledBenchmarkConfig cfg;
+  std::string json;
+};
 struct ParticleOptions {
   particles::BenchmarkConfig cfg;
   std::vector<int> spheres;
@@ -107,6 +111,33 @@ void register_bench(CLI::App& app, Action& action) {
       report_figures(fmt::format("lbmix bench ibm: {}^3, {} spheres, {}", o.cfg.n, o.cfg.spheres, o.kernel),
                      figures, o.json,
                      {{"benchmark", "ibm"}, {"kernel", o.kernel}, {"precision", o.precision}});
+      return 0;
+    };
+  });
+
+  static CoupledOptions cpl_opt;
+  auto* cp =
+      bench->add_subcommand("coupled", "The coupled step (fluid + IB + particles) of a run case, per stage "
+                                       "(default: the dense periodic box, 96^3, 81 spheres of a = 6)");
+  cp->add_option("--case", cpl_opt.cfg.case_file,
+                 "A `lbmix run` case file (default: the built-in dense box)");
+  cp->add_option("--set", cpl_opt.cfg.overrides, "Override a case key, KEY=VALUE; repeatable")
+      ->allow_extra_args(false);
+  cp->add_option("--steps", cpl_opt.cfg.steps, "Timed steps")->capture_default_str();
+  cp->add_option("--warmup", cpl_opt.cfg.warmup, "Untimed steps first")->capture_default_str();
+  cp->add_option("--threads", cpl_opt.cfg.threads, "OpenMP threads (0: default)")->capture_default_str();
+  cp->add_flag("--thread-scan", cpl_opt.cfg.thread_scan, "Also time 1 thread and report the speed-up");
+  cp->add_option("--json", cpl_opt.json, "Write the figures to this JSON file");
+  cp->callback([&action] {
+    action = [] {
+      auto& o = cpl_opt;
+      check_json_path(o.json);
+      apply_threads(o.cfg.threads);
+      o.cfg.log = &std::cout;
+      const auto figures = coupling::run_coupled_benchmark(o.cfg);
+      report_figures("lbmix bench coupled", figures, o.json,
+                     {{"benchmark", "coupled"},
+                      {"case", o.cfg.case_file.empty() ? "dense_periodic_box" : o.cfg.case_file}});
       return 0;
     };
   });

@@ -23,6 +23,7 @@ lbmix_add_library(coupling
     src/step/state_checkpoint.cpp
     src/step/system_state.cpp
     src/step/time_step.cpp
+    src/scenarios/benchmarks.cpp
     src/scenarios/box.cpp
     src/scenarios/calibration.cpp
     src/scenarios/case_config.cpp
@@ -36,3 +37,9 @@ lbmix_add_library(coupling
   PRIVATE_DEPS tomlplusplus::tomlplusplus)
 target_compile_definitions(lbmix_coupling PRIVATE
   LBMIX_VERSION="${PROJECT_VERSION}" LBMIX_BUILD_TYPE="$<IF:$<CONFIG:>,unknown,$<CONFIG>>")
+# The default case of `lbmix bench coupled` (the dense periodic box of the speed issue), built in so
+# that the benchmark does not depend on the working folder.
+file(READ ${PROJECT_SOURCE_DIR}/validation/cases/dense_periodic_box.toml LBMIX_DENSE_BOX_CASE)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/src/scenarios/dense_box_case.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/dense_box_case.hpp @ONLY)
+target_include_directories(lbmix_coupling PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

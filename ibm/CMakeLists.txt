@@ -1,5 +1,5 @@
 lbmix_add_library(ibm
   SOURCES src/grid.cpp src/kernel.cpp src/markers.cpp src/rigid_bodies.cpp src/sphere_surface.cpp
           src/transfer.cpp src/direct_forcing.cpp src/benchmark.cpp src/pitched_blade_turbine.cpp
-          src/marker_spacing.cpp
+          src/marker_spacing.cpp src/block_forcing.cpp
   PUBLIC_DEPS OpenMP::OpenMP_CXX)

@@ -3,6 +3,7 @@
 #include "coupling/errors.hpp"
 #include "coupling/io/checkpoint.hpp"
 
+#include "ibm/block_forcing.hpp"
 #include "ibm/transfer.hpp"
 #include "particles/lubrication.hpp"
 
@@ -11,6 +12,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <numbers>
+#include <omp.h>
 
 namespace lbmix::coupling {
 
@@ -47,6 +49,23 @@ void for_box(const lbm::Lattice<double>& lat, const std::array<int, 6>& b, Fn&& 
         fn(wrapped_index(lat, x, y, z));
 }
 
+// The same box as contiguous runs of cells [first, first + count) (rows split where they cross a
+// periodic x face): fn(first, count). One modulo per row instead of three per cell.
+template <class Fn>
+void for_box_rows(const lbm::Lattice<double>& lat, const std::array<int, 6>& b, Fn&& fn) {
+  const auto n = lat.size();
+  const auto wrap = [](int i, int m) { return (i % m + m) % m; };
+  const int x0 = wrap(b[0], n[0]), len = b[1] - b[0] + 1;
+  for (int z = b[4]; z <= b[5]; ++z)
+    for (int y = b[2]; y <= b[3]; ++y) {
+      const std::size_t row = lat.index(0, wrap(y, n[1]), wrap(z, n[2]));
+      const int first_len = std::min(len, n[0] - x0);
+      fn(row + std::size_t(x0), std::size_t(first_len));
+      if (first_len < len)
+        fn(row, std::size_t(len - first_len));
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 class FluidStage final : public Stage {
 public:
@@ -73,15 +92,76 @@ public:
     lat.compute_macroscopic(nullptr, lat.velocity(0), lat.velocity(1), lat.velocity(2),
                             s.supports.mask.data(), 1.0);
     const auto g = grid_view(lat);
-    plan_.build(lat.size(), g.periodic, 1.0, s.config.kernel, s.markers);
     ibm::ForcingConfig fc;
     fc.response = 1.0; // rho_f = 1, see stages.hpp
     fc.max_iterations = s.config.forcing_iterations;
     fc.tolerance = s.config.forcing_tolerance;
     fc.measure_final_error = true;
-    const auto r = ibm::direct_forcing(g, plan_, s.markers, fc);
-    rep.no_slip = r.final_error;
-    rep.forcing_iterations = r.iterations;
+    double err_max = 0.0, err_sq = 0.0;
+    int iterations = 0;
+    // Other bodies (the impeller) first, by the global forcing on their markers; the spheres then
+    // see its correction.
+    const std::size_t spheres = s.spheres.size(), first_other = spheres;
+    if (first_other < s.body_count()) {
+      const std::size_t m0 = s.bodies.marker_begin[first_other], m1 = s.markers.size();
+      copy_markers(s.markers, m0, m1, other_, true);
+      plan_.build(lat.size(), g.periodic, 1.0, s.config.kernel, other_);
+      const auto r = ibm::direct_forcing(g, plan_, other_, fc);
+      copy_markers(other_, 0, m1 - m0, s.markers, false, m0);
+      err_max = std::max(err_max, r.final_error.max);
+      err_sq += r.final_error.rms * r.final_error.rms * double(m1 - m0);
+      iterations = std::max(iterations, r.iterations);
+    }
+    // The spheres, each on its own dense block (ibm/block_forcing.hpp). Spheres are grouped into
+    // cells at least one support box wide; cells are coloured by the parity of their indices, so two
+    // cells of a colour are a cell apart and their spheres' boxes cannot share a node. Colours are
+    // processed in order (each sees the corrections of the earlier ones), the cells of a colour in
+    // parallel, the spheres of a cell in index order: the result is the same for any thread count.
+    if (spheres > 0) {
+      colour_cells(s);
+      sphere_error_.assign(spheres, {0.0, 0.0});
+      sphere_iterations_.assign(spheres, 0);
+      const int threads = omp_get_max_threads();
+      if (int(work_.size()) < threads)
+        work_.resize(std::size_t(threads));
+      const bool parallel = spheres >= 8 && threads > 1;
+#pragma omp parallel if (parallel)
+      {
+        auto& w = work_[std::size_t(omp_get_thread_num())];
+        for (int c = 0; c < 8; ++c) {
+          const std::ptrdiff_t c0 = std::ptrdiff_t(colour_begin_[std::size_t(c)]),
+                               c1 = std::ptrdiff_t(colour_begin_[std::size_t(c) + 1]);
+#pragma omp for schedule(dynamic, 1)
+          for (std::ptrdiff_t k = c0; k < c1; ++k) {
+            const std::size_t cell = colour_cells_[std::size_t(k)];
+            for (std::size_t j = cell_begin_[cell]; j < cell_begin_[cell + 1]; ++j) {
+              const std::size_t i = cell_spheres_[j];
+              const auto& bx = s.supports.sphere_box[i];
+              w.block.reshape({bx[0], bx[2], bx[4]},
+                              {bx[1] - bx[0] + 1, bx[3] - bx[2] + 1, bx[5] - bx[4] + 1});
+              const ibm::BlockRun* runs = s.supports.runs.data() + s.supports.run_begin[i];
+              const std::size_t n_runs = s.supports.run_begin[i + 1] - s.supports.run_begin[i];
+              w.block.gather(g, runs, n_runs);
+              const std::size_t b = s.sphere_body[i], m0 = s.bodies.marker_begin[b];
+              const auto r =
+                  ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, w.block, s.markers,
+                                            m0, m0 + s.bodies.marker_count(b), fc, w.scratch);
+              w.block.scatter(g, runs, n_runs);
+              sphere_error_[i] = {r.max_error, r.sum_sq_error};
+              sphere_iterations_[i] = r.iterations;
+            }
+          }
+        }
+      }
+      for (std::size_t i = 0; i < spheres; ++i) { // in sphere order: independent of the threads
+        err_max = std::max(err_max, sphere_error_[i][0]);
+        err_sq += sphere_error_[i][1];
+        iterations = std::max(iterations, sphere_iterations_[i]);
+      }
+    }
+    const double nm = double(std::max<std::size_t>(1, s.markers.size()));
+    rep.no_slip = {err_max, std::sqrt(err_sq / nm)};
+    rep.forcing_iterations = iterations;
   }
 
 private:
@@ -96,11 +176,17 @@ private:
       for (int a = 0; a < 3; ++a)
         lat.force(a)[idx] = bf[a];
     };
-    for (const auto& b : sup.sphere_box)
-      for_box(lat, b, reset);
+    for (const auto& r : sup.runs) {
+      std::fill_n(sup.mask.begin() + std::ptrdiff_t(r.cell), r.count, std::uint8_t(0));
+      for (int a = 0; a < 3; ++a)
+        std::fill_n(lat.force(a) + r.cell, r.count, bf[a]);
+    }
     for (const auto idx : sup.body_cells)
       reset(idx);
     sup.sphere_box.clear();
+    sup.sphere_ball.clear();
+    sup.runs.clear();
+    sup.run_begin.assign(1, 0);
     sup.body_cells.clear();
 
     const auto n = lat.size();
@@ -120,8 +206,16 @@ private:
         b[2 * a] = lo;
         b[2 * a + 1] = hi;
       }
-      for_box(lat, b, [&](std::size_t idx) { sup.mask[idx] = 1; });
       sup.sphere_box.push_back(b);
+      const double h = ibm::kernel_half_width(s.config.kernel);
+      const std::array<double, 4> ball{
+          s.spheres.position[i][0], s.spheres.position[i][1], s.spheres.position[i][2],
+          std::max(s.spheres.radius[i] + 0.5, s.input_radius[i] + h * std::sqrt(3.0)) + 1e-9};
+      sup.sphere_ball.push_back(ball);
+      ball_runs(n, {s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]}, b, ball, sup.runs);
+      sup.run_begin.push_back(sup.runs.size());
+      for (std::size_t r = sup.run_begin[i]; r < sup.runs.size(); ++r)
+        std::fill_n(sup.mask.begin() + std::ptrdiff_t(sup.runs[r].cell), sup.runs[r].count, std::uint8_t(1));
     }
     // Other bodies (the impeller): the stencil cells of their posed markers, with the stencils the
     // transfer itself uses (so that no cell the forcing reads or writes is left unmarked).
@@ -147,7 +241,88 @@ private:
     }
   }
 
+  // Markers [m0, m1) of `from` into `to` (all of them: position, target, area, body) or, back, the
+  // forcing's results (force and interpolated velocity) into `to` from index `at`.
+  static void copy_markers(const ibm::MarkerSet& from, std::size_t m0, std::size_t m1, ibm::MarkerSet& to,
+                           bool all, std::size_t at = 0) {
+    if (all)
+      to.resize(m1 - m0);
+    for (std::size_t l = m0; l < m1; ++l) {
+      const std::size_t d = all ? l - m0 : at + l;
+      for (int a = 0; a < 3; ++a) {
+        if (all) {
+          to.position[a][d] = from.position[a][l];
+          to.u_target[a][d] = from.u_target[a][l];
+        }
+        to.force[a][d] = from.force[a][l];
+        to.u_interp[a][d] = from.u_interp[a][l];
+      }
+      if (all) {
+        to.area[d] = from.area[l];
+        to.body[d] = from.body[l];
+      }
+    }
+  }
+
+  // The cells and colours of the spheres (see run()), by counting sorts.
+  void colour_cells(const SystemState& s) {
+    const auto n = s.fluid->size();
+    int width = 1;
+    for (const auto& b : s.supports.sphere_box)
+      for (int a = 0; a < 3; ++a)
+        width = std::max(width, b[2 * a + 1] - b[2 * a] + 1);
+    std::array<int, 3> m{};
+    std::array<double, 3> size{};
+    for (int a = 0; a < 3; ++a) {
+      m[a] = std::max(1, n[a] / width);
+      if (s.box.periodic[a] && m[a] > 1 && m[a] % 2 == 1)
+        --m[a]; // an even count, so that the cells across a periodic face differ in parity
+      size[a] = double(n[a]) / m[a];
+    }
+    const std::size_t cells = std::size_t(m[0]) * std::size_t(m[1]) * std::size_t(m[2]);
+    const std::size_t ns = s.spheres.size();
+    cell_of_.resize(ns);
+    cell_begin_.assign(cells + 1, 0);
+    for (std::size_t i = 0; i < ns; ++i) {
+      std::array<int, 3> c{};
+      for (int a = 0; a < 3; ++a)
+        c[a] = std::clamp(int(std::floor((s.spheres.position[i][a] + 0.5) / size[a])), 0, m[a] - 1);
+      cell_of_[i] =
+          std::size_t(c[0]) + std::size_t(m[0]) * (std::size_t(c[1]) + std::size_t(m[1]) * std::size_t(c[2]));
+      ++cell_begin_[cell_of_[i] + 1];
+    }
+    for (std::size_t c = 0; c < cells; ++c)
+      cell_begin_[c + 1] += cell_begin_[c];
+    cell_spheres_.resize(ns);
+    fill_ = cell_begin_;
+    for (std::size_t i = 0; i < ns; ++i) // ascending i: the spheres of a cell in index order
+      cell_spheres_[fill_[cell_of_[i]]++] = i;
+    colour_begin_.assign(9, 0);
+    colour_cells_.clear();
+    for (int colour = 0; colour < 8; ++colour) {
+      colour_begin_[std::size_t(colour)] = colour_cells_.size();
+      for (std::size_t c = 0; c < cells; ++c) {
+        if (cell_begin_[c + 1] == cell_begin_[c])
+          continue;
+        const std::size_t x = c % std::size_t(m[0]), y = (c / std::size_t(m[0])) % std::size_t(m[1]),
+                          z = c / (std::size_t(m[0]) * std::size_t(m[1]));
+        if (int(x % 2 + 2 * (y % 2) + 4 * (z % 2)) == colour)
+          colour_cells_.push_back(c);
+      }
+    }
+    colour_begin_[8] = colour_cells_.size();
+  }
+
+  struct Work {
+    ibm::GridBlock block;
+    ibm::BlockForcingScratch scratch;
+  };
   ibm::SpreadPlan plan_;
+  ibm::MarkerSet other_;
+  std::vector<Work> work_;
+  std::vector<std::array<double, 2>> sphere_error_;
+  std::vector<int> sphere_iterations_;
+  std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, colour_begin_;
   StageInfo info_{"ib_forcing", "ibm", "populations, body poses and velocities, last step's supports",
                   "force density (body force + IB force in the supports), velocity in the supports, marker "
                   "forces, supports"};
@@ -189,25 +364,31 @@ private:
 #pragma omp parallel for schedule(dynamic) if (count > 16)
     for (std::ptrdiff_t ii = 0; ii < count; ++ii) {
       const std::size_t i = std::size_t(ii);
-      const auto& b = s.supports.sphere_box[i];
+      const auto& sb = s.supports.sphere_box[i];
       const Eigen::Vector3d c = s.spheres.position[i];
       const double a = s.spheres.radius[i];
+      const int nbx = sb[1] - sb[0] + 1, nby = sb[3] - sb[2] + 1;
       Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
-      for (int z = b[4]; z <= b[5]; ++z)
-        for (int y = b[2]; y <= b[3]; ++y)
-          for (int x = b[0]; x <= b[1]; ++x) {
-            Eigen::Vector3d r(x - c[0], y - c[1], z - c[2]);
-            for (int k = 0; k < 3; ++k)
-              if (s.box.periodic[k] && std::abs(r[k]) > 0.5 * n[k])
-                r[k] -= n[k] * std::round(r[k] / n[k]);
-            const double phi = std::clamp(a + 0.5 - r.norm(), 0.0, 1.0);
-            if (phi == 0.0)
-              continue;
-            const std::size_t idx = wrapped_index(lat, x, y, z);
-            const Eigen::Vector3d u(lat.velocity(0)[idx], lat.velocity(1)[idx], lat.velocity(2)[idx]);
-            P += phi * u;
-            L += phi * r.cross(u);
-          }
+      // Over the ball's runs (which hold every cell with phi > 0), in z, y, x order as a box would.
+      for (std::size_t k = s.supports.run_begin[i]; k < s.supports.run_begin[i + 1]; ++k) {
+        const auto& run = s.supports.runs[k];
+        const int lx0 = int(run.offset % std::uint32_t(nbx)),
+                  ly = int((run.offset / std::uint32_t(nbx)) % std::uint32_t(nby)),
+                  lz = int(run.offset / (std::uint32_t(nbx) * std::uint32_t(nby)));
+        for (std::uint32_t q = 0; q < run.count; ++q) {
+          Eigen::Vector3d r(sb[0] + lx0 + int(q) - c[0], sb[2] + ly - c[1], sb[4] + lz - c[2]);
+          for (int ax = 0; ax < 3; ++ax)
+            if (s.box.periodic[ax] && std::abs(r[ax]) > 0.5 * n[ax])
+              r[ax] -= n[ax] * std::round(r[ax] / n[ax]);
+          const double phi = std::clamp(a + 0.5 - r.norm(), 0.0, 1.0);
+          if (phi == 0.0)
+            continue;
+          const std::size_t idx = run.cell + q;
+          const Eigen::Vector3d u(lat.velocity(0)[idx], lat.velocity(1)[idx], lat.velocity(2)[idx]);
+          P += phi * u;
+          L += phi * r.cross(u);
+        }
+      }
       s.internal_p[i] = P;
       s.internal_l[i] = L;
     }

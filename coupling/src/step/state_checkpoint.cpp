@@ -87,6 +87,10 @@ void save_state(CheckpointWriter& w, const SystemState& s) {
   for (const auto& b : s.supports.sphere_box)
     boxes.insert(boxes.end(), b.begin(), b.end());
   w.write<std::int32_t>("supports/sphere_box", boxes);
+  std::vector<double> balls;
+  for (const auto& b : s.supports.sphere_ball)
+    balls.insert(balls.end(), b.begin(), b.end());
+  w.write<double>("supports/sphere_ball", balls);
   std::vector<std::uint64_t> cells_marked(s.supports.body_cells.begin(), s.supports.body_cells.end());
   w.write<std::uint64_t>("supports/body_cells", cells_marked);
   for (std::size_t c = 0; c < s.contacts.size(); ++c)
@@ -144,20 +148,31 @@ void load_state(const CheckpointReader& r, SystemState& s) {
     s.loads.torque[a] = r.read<double>(fmt::format("bodies/torque_{}", "xyz"[a]));
   }
   const auto boxes = r.read<std::int32_t>("supports/sphere_box");
-  if (boxes.size() % 6 != 0)
-    throw InputError("checkpoint array 'supports/sphere_box' is not a list of boxes");
-  s.supports.sphere_box.clear();
-  std::fill(s.supports.mask.begin(), s.supports.mask.end(), 0);
+  const auto balls = r.read<double>("supports/sphere_ball");
+  if (boxes.size() % 6 != 0 || balls.size() % 4 != 0 || boxes.size() / 6 != balls.size() / 4)
+    throw InputError("checkpoint arrays 'supports/sphere_box' and 'supports/sphere_ball' are not one box and "
+                     "one ball per sphere");
+  auto& sup = s.supports;
+  sup.sphere_box.clear();
+  sup.sphere_ball.clear();
+  sup.runs.clear();
+  sup.run_begin.assign(1, 0);
+  std::fill(sup.mask.begin(), sup.mask.end(), 0);
   const auto n = lat.size();
-  for (std::size_t k = 0; k < boxes.size(); k += 6) {
-    std::array<int, 6> b{boxes[k], boxes[k + 1], boxes[k + 2], boxes[k + 3], boxes[k + 4], boxes[k + 5]};
-    s.supports.sphere_box.push_back(b);
-    for (int z = b[4]; z <= b[5]; ++z)
-      for (int y = b[2]; y <= b[3]; ++y)
-        for (int x = b[0]; x <= b[1]; ++x)
-          s.supports
-              .mask[lat.index((x % n[0] + n[0]) % n[0], (y % n[1] + n[1]) % n[1], (z % n[2] + n[2]) % n[2])] =
-              1;
+  const std::array<bool, 3> periodic{s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]};
+  for (std::size_t k = 0; k < boxes.size() / 6; ++k) {
+    const std::array<int, 6> b{boxes[6 * k],     boxes[6 * k + 1], boxes[6 * k + 2],
+                               boxes[6 * k + 3], boxes[6 * k + 4], boxes[6 * k + 5]};
+    const std::array<double, 4> ball{balls[4 * k], balls[4 * k + 1], balls[4 * k + 2], balls[4 * k + 3]};
+    sup.sphere_box.push_back(b);
+    sup.sphere_ball.push_back(ball);
+    ball_runs(n, periodic, b, ball, sup.runs);
+    sup.run_begin.push_back(sup.runs.size());
+  }
+  for (const auto& run : sup.runs) {
+    if (run.cell + run.count > cells)
+      throw InputError("checkpoint array 'supports/sphere_box' names cells outside the lattice");
+    std::fill_n(sup.mask.begin() + std::ptrdiff_t(run.cell), run.count, std::uint8_t(1));
   }
   const auto marked = r.read<std::uint64_t>("supports/body_cells");
   s.supports.body_cells.assign(marked.begin(), marked.end());

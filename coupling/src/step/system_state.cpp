@@ -96,6 +96,61 @@ std::string gib(double bytes) {
 
 } // namespace
 
+void ball_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+               const std::array<int, 6>& box, const std::array<double, 4>& ball,
+               std::vector<ibm::BlockRun>& out) {
+  const auto wrap = [](int i, int m) { return (i % m + m) % m; };
+  std::array<bool, 3> full{};
+  for (int a = 0; a < 3; ++a)
+    full[a] = periodic[a] && box[2 * a + 1] - box[2 * a] + 1 >= n[a];
+  const int nbx = box[1] - box[0] + 1, nby = box[3] - box[2] + 1;
+  const double R2 = ball[3] * ball[3];
+  for (int z = box[4]; z <= box[5]; ++z) {
+    double dz = z - ball[2];
+    if (full[2])
+      dz -= n[2] * std::round(dz / n[2]);
+    for (int y = box[2]; y <= box[3]; ++y) {
+      double dy = y - ball[1];
+      if (full[1])
+        dy -= n[1] * std::round(dy / n[1]);
+      const double q = R2 - dy * dy - dz * dz;
+      if (q < 0.0)
+        continue;
+      const double h = std::sqrt(q);
+      const std::size_t row = std::size_t(wrap(y, n[1])) * std::size_t(n[0]) +
+                              std::size_t(wrap(z, n[2])) * std::size_t(n[0]) * std::size_t(n[1]);
+      const std::uint32_t local_row =
+          std::uint32_t(nbx) * (std::uint32_t(y - box[2]) + std::uint32_t(nby) * std::uint32_t(z - box[4]));
+      // Emits the unwrapped x range [x0, x1] of the box, split where it crosses a periodic x face.
+      auto emit = [&](int x0, int x1) {
+        while (x0 <= x1) {
+          const int gx = periodic[0] ? wrap(x0, n[0]) : x0;
+          const int len = std::min(x1 - x0 + 1, n[0] - gx);
+          out.push_back({row + std::size_t(gx), local_row + std::uint32_t(x0 - box[0]), std::uint32_t(len)});
+          x0 += len;
+        }
+      };
+      int lo = int(std::ceil(ball[0] - h)), hi = int(std::floor(ball[0] + h));
+      if (!full[0]) {
+        lo = std::max(lo, box[0]);
+        hi = std::min(hi, box[1]);
+        if (lo <= hi)
+          emit(lo, hi);
+      } else if (hi - lo + 1 >= n[0])
+        emit(0, n[0] - 1); // (the box is [0, n) along x)
+      else {
+        const int wl = wrap(lo, n[0]), wh = wrap(hi, n[0]);
+        if (wl <= wh)
+          emit(wl, wh);
+        else { // the ball crosses the face: two pieces, in ascending x
+          emit(0, wh);
+          emit(wl, n[0] - 1);
+        }
+      }
+    }
+  }
+}
+
 int motion_code(SphereMotion m) {
   return m == SphereMotion::Free ? 0 : m == SphereMotion::Fixed ? 1 : 2;
 }

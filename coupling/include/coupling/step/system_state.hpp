@@ -12,6 +12,7 @@
 // decomposition keeps the arrays per rank and the ids global.
 //
 // Units: lattice units throughout (dx = dt = 1, rho_f = 1).
+#include "ibm/block_forcing.hpp"
 #include "ibm/direct_forcing.hpp"
 #include "ibm/kernel.hpp"
 #include "ibm/markers.hpp"
@@ -114,13 +115,24 @@ struct IbBodyInfo {
 };
 
 // Cells whose velocity the IB reads in a step and where its force lives (reset next step).
-// Spheres: their support box (the sphere, its markers' kernel reach and one cell; the internal-
-// fluid momentum is summed over it). Other bodies: the stencil cells of their markers.
+// Spheres: the ball of radius R = max(a + 1/2, a_g + h sqrt(3)) around the centre (h the kernel's
+// half width: every stencil node of a marker on the radius a_g, and every cell where the internal-
+// fluid weight phi = clamp(a + 1/2 - r, 0, 1) is not zero), inside the support box (the sphere, the
+// kernel's half width and one node per axis, which is the dense block of its forcing); stored as
+// the ball's row runs. Other bodies: the stencil cells of their markers.
 struct IbSupports {
-  std::vector<std::uint8_t> mask;             // one byte per lattice cell
-  std::vector<std::array<int, 6>> sphere_box; // per sphere (local index): lo, hi per axis (unwrapped)
-  std::vector<std::size_t> body_cells;        // cells marked for non-sphere bodies
+  std::vector<std::uint8_t> mask;                 // one byte per lattice cell
+  std::vector<std::array<int, 6>> sphere_box;     // per sphere (local index): lo, hi per axis (unwrapped)
+  std::vector<std::array<double, 4>> sphere_ball; // per sphere: the ball's centre and radius R
+  std::vector<ibm::BlockRun> runs;                // the balls' row runs, sphere after sphere
+  std::vector<std::size_t> run_begin;             // runs of sphere i: [run_begin[i], run_begin[i + 1])
+  std::vector<std::size_t> body_cells;            // cells marked for non-sphere bodies
 };
+
+// Appends the row runs of `ball` inside `box` to `out` (see IbSupports), in z, y, x order.
+void ball_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+               const std::array<int, 6>& box, const std::array<double, 4>& ball,
+               std::vector<ibm::BlockRun>& out);
 
 // A body spheres can touch, with the per-sphere contact state of the paper's rule.
 struct ContactBody {

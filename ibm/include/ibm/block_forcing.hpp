@@ -1,0 +1,88 @@
+#pragma once
+// Multi-direct forcing of one body on a dense block of the grid (the per-sphere "local block" of
+// the coupled step): the body's support box is copied into a small dense block that stays in cache
+// for all sweeps, the marker stencils are computed once, and the block is written back once.
+//
+// The algorithm is direct_forcing's (direct_forcing.hpp; Breugem 2012), restricted to the body's
+// markers [first, last): per sweep, U_l = sum w u (interpolation), dF_l = (U_target,l - U_l)/response,
+// F_l += dF_l, f += S dF and u += response S dF (spreading with the same weights), until
+// max_iterations sweeps or the body's largest no-slip error is below tolerance; then, if asked, a
+// last interpolation measures the remaining error. The weights are those of axis_stencil (walls
+// renormalised, periodic axes wrapped), so interpolation and spreading stay adjoint. Markers are
+// spread in index order, so the block's result does not depend on anything but its inputs.
+//
+// Used by the coupling for the spheres: cells of spheres whose support boxes cannot overlap are
+// processed in parallel (a 2 x 2 x 2 colouring by position), each sphere's block serially.
+#include "ibm/direct_forcing.hpp"
+#include "ibm/grid_view.hpp"
+#include "ibm/kernel.hpp"
+#include "ibm/markers.hpp"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace lbmix::ibm {
+
+// A dense box of nodes lo .. lo + n - 1 per axis (lo unwrapped: on a periodic axis the box may cross
+// the faces, or span the whole axis; on a wall axis it lies in [0, grid n)), with copies of the
+// velocity and force density there; x fastest.
+// A run of `count` cells that are contiguous both in the grid (from cell index `cell`) and in a
+// block (from block index `offset`): the part of a block row that a body's support covers.
+struct BlockRun {
+  std::size_t cell = 0;
+  std::uint32_t offset = 0;
+  std::uint32_t count = 0;
+};
+
+struct GridBlock {
+  std::array<int, 3> lo{0, 0, 0};
+  std::array<int, 3> n{0, 0, 0};
+  std::array<std::vector<double>, 3> u, f;
+  std::size_t size() const { return std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]); }
+  // Sets lo and n and sizes the arrays (no allocation once large enough).
+  void reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_);
+  // Copies the grid's velocity and force in the box into the block, and back (wrapping periodic
+  // axes). Pre: the box within the grid on wall axes.
+  template <class Real>
+  void gather(const GridView<Real>& g);
+  template <class Real>
+  void scatter(const GridView<Real>& g) const;
+  // The same over the given runs only (the support of a body inside its box).
+  template <class Real>
+  void gather(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs);
+  template <class Real>
+  void scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const;
+};
+
+struct BlockForcingResult {
+  int iterations = 0;      // sweeps done
+  double max_error = 0;    // largest |U_target - U_interp| of the body's markers after the last sweep
+  double sum_sq_error = 0; // their sum of squares (for an rms over several bodies)
+};
+
+// Scratch of block_direct_forcing (one per thread; reused without allocation).
+struct BlockForcingScratch {
+  std::vector<double> w;         // 3 axes x width weights per marker
+  std::vector<int> first;        // 3 x width block-local node indices per marker
+  std::vector<double> w3;        // width^3 weights per marker
+  std::vector<std::uint32_t> i3; // width^3 block indices per marker
+};
+
+// Pre: every marker's stencil lies inside the block (the coupling's support box: the body, the
+// kernel's half width and one node), `grid` the whole grid's extent and periodicity (for the
+// stencils), spacing as in the grid view.
+BlockForcingResult block_direct_forcing(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
+                                        double spacing, Kernel kernel, GridBlock& block, MarkerSet& m,
+                                        std::size_t first, std::size_t last, const ForcingConfig& cfg,
+                                        BlockForcingScratch& scratch);
+
+extern template void GridBlock::gather<double>(const GridView<double>&);
+extern template void GridBlock::gather<float>(const GridView<float>&);
+extern template void GridBlock::scatter<double>(const GridView<double>&) const;
+extern template void GridBlock::scatter<float>(const GridView<float>&) const;
+extern template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);
+extern template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t) const;
+
+} // namespace lbmix::ibm

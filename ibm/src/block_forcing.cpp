@@ -1,0 +1,245 @@
+#include "ibm/block_forcing.hpp"
+
+#include "transfer_impl.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace lbmix::ibm {
+
+namespace {
+
+inline int wrap(int i, int n) {
+  const int r = i % n;
+  return r < 0 ? r + n : r;
+}
+
+// Per marker and axis, the block-local node of each of the W stencil entries and its weight.
+template <Kernel K>
+void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic, double inv_h,
+                    const GridBlock& b, const MarkerSet& m, std::size_t first, std::size_t last,
+                    BlockForcingScratch& s) {
+  constexpr int W = KernelTraits<K>::width;
+  const std::size_t count = last - first;
+  s.w.resize(count * 3 * W);
+  s.first.resize(count * 3 * W);
+  for (std::size_t l = 0; l < count; ++l)
+    for (int a = 0; a < 3; ++a) {
+      const AxisStencil st = axis_stencil<K>(m.position[a][first + l] * inv_h, grid_n[a], periodic[a]);
+      const bool full = periodic[a] && b.n[a] == grid_n[a];
+      for (int k = 0; k < W; ++k) {
+        int li = st.lo + k - b.lo[a];
+        if (full)
+          li = wrap(st.lo + k, grid_n[a]) - b.lo[a];
+        else if (li < 0 || li >= b.n[a]) {
+          if (st.w[k] != 0.0)
+            throw std::invalid_argument("block_direct_forcing: a marker's stencil leaves its block");
+          li = std::clamp(li, 0, b.n[a] - 1); // a dropped node beyond a wall: weight 0
+        }
+        s.first[(l * 3 + std::size_t(a)) * W + std::size_t(k)] = li;
+        s.w[(l * 3 + std::size_t(a)) * W + std::size_t(k)] = st.w[k];
+      }
+    }
+}
+
+template <Kernel K>
+BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
+                             double spacing, GridBlock& b, MarkerSet& m, std::size_t first, std::size_t last,
+                             const ForcingConfig& cfg, BlockForcingScratch& s) {
+  constexpr int W = KernelTraits<K>::width;
+  constexpr int W3 = W * W * W;
+  const double inv_h = 1.0 / spacing;
+  const double area_to_volume = inv_h * inv_h; // dV_l/h^3 = A_l/h^2
+  const double inv_response = 1.0 / cfg.response;
+  block_stencils<K>(grid_n, periodic, inv_h, b, m, first, last, s);
+  const std::size_t nx = std::size_t(b.n[0]), nxy = nx * std::size_t(b.n[1]);
+  const std::size_t count = last - first;
+  // The W^3 weights w = (w_z w_y) w_x and block indices of every marker, once for all sweeps.
+  s.w3.resize(count * W3);
+  s.i3.resize(count * W3);
+  for (std::size_t l = 0; l < count; ++l) {
+    const double* w = &s.w[l * 3 * W];
+    const int* ix = &s.first[l * 3 * W];
+    double* wl = &s.w3[l * W3];
+    std::uint32_t* il = &s.i3[l * W3];
+    int k = 0;
+    for (int kz = 0; kz < W; ++kz)
+      for (int ky = 0; ky < W; ++ky) {
+        const double wyz = w[2 * W + kz] * w[W + ky];
+        const std::size_t oy = std::size_t(ix[2 * W + kz]) * nxy + std::size_t(ix[W + ky]) * nx;
+        for (int kx = 0; kx < W; ++kx, ++k) {
+          wl[k] = wyz * w[kx];
+          il[k] = std::uint32_t(oy + std::size_t(ix[kx]));
+        }
+      }
+  }
+  double* ux = b.u[0].data();
+  double* uy = b.u[1].data();
+  double* uz = b.u[2].data();
+  double* fx = b.f[0].data();
+  double* fy = b.f[1].data();
+  double* fz = b.f[2].data();
+  for (std::size_t l = first; l < last; ++l)
+    for (int d = 0; d < 3; ++d)
+      m.force[d][l] = 0.0;
+
+  auto interpolate = [&](double& emax, double& esum) {
+    emax = 0.0;
+    esum = 0.0;
+    for (std::size_t l = 0; l < count; ++l) {
+      const double* wl = &s.w3[l * W3];
+      const std::uint32_t* il = &s.i3[l * W3];
+      double ax = 0.0, ay = 0.0, az = 0.0;
+      for (int k = 0; k < W3; ++k) {
+        const std::uint32_t i = il[k];
+        ax += wl[k] * ux[i];
+        ay += wl[k] * uy[i];
+        az += wl[k] * uz[i];
+      }
+      const std::size_t g = first + l;
+      m.u_interp[0][g] = ax;
+      m.u_interp[1][g] = ay;
+      m.u_interp[2][g] = az;
+      const double ex = m.u_target[0][g] - ax, ey = m.u_target[1][g] - ay, ez = m.u_target[2][g] - az;
+      const double e2 = ex * ex + ey * ey + ez * ez;
+      esum += e2;
+      emax = std::max(emax, e2);
+    }
+    emax = std::sqrt(emax);
+  };
+
+  BlockForcingResult r;
+  for (int it = 0;; ++it) {
+    if (it == cfg.max_iterations && !cfg.measure_final_error)
+      break;
+    interpolate(r.max_error, r.sum_sq_error);
+    if (it == cfg.max_iterations || r.max_error < cfg.tolerance)
+      break;
+    // dF = (U_target - U)/response; F += dF; f += S dF; u += response S dF.
+    for (std::size_t l = 0; l < count; ++l) {
+      const std::size_t g = first + l;
+      const double dfx = (m.u_target[0][g] - m.u_interp[0][g]) * inv_response;
+      const double dfy = (m.u_target[1][g] - m.u_interp[1][g]) * inv_response;
+      const double dfz = (m.u_target[2][g] - m.u_interp[2][g]) * inv_response;
+      m.force[0][g] += dfx;
+      m.force[1][g] += dfy;
+      m.force[2][g] += dfz;
+      const double scale = m.area[g] * area_to_volume;
+      const double gx = dfx * scale, gy = dfy * scale, gz = dfz * scale;
+      const double* wl = &s.w3[l * W3];
+      const std::uint32_t* il = &s.i3[l * W3];
+      for (int k = 0; k < W3; ++k) {
+        const std::uint32_t i = il[k];
+        const double cx = wl[k] * gx, cy = wl[k] * gy, cz = wl[k] * gz;
+        fx[i] += cx;
+        fy[i] += cy;
+        fz[i] += cz;
+        ux[i] += cfg.response * cx;
+        uy[i] += cfg.response * cy;
+        uz[i] += cfg.response * cz;
+      }
+    }
+    ++r.iterations;
+  }
+  return r;
+}
+
+template <class Real, class Fn>
+void for_block(const GridView<Real>& g, const GridBlock& b, Fn&& fn) {
+  std::size_t k = 0;
+  for (int z = 0; z < b.n[2]; ++z) {
+    const int gz = g.periodic[2] ? wrap(b.lo[2] + z, g.n[2]) : b.lo[2] + z;
+    for (int y = 0; y < b.n[1]; ++y) {
+      const int gy = g.periodic[1] ? wrap(b.lo[1] + y, g.n[1]) : b.lo[1] + y;
+      const std::size_t row = g.index(0, gy, gz);
+      for (int x = 0; x < b.n[0]; ++x, ++k) {
+        const int gx = g.periodic[0] ? wrap(b.lo[0] + x, g.n[0]) : b.lo[0] + x;
+        fn(k, row + std::size_t(gx));
+      }
+    }
+  }
+}
+
+} // namespace
+
+void GridBlock::reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_) {
+  lo = lo_;
+  n = n_;
+  for (int a = 0; a < 3; ++a) {
+    u[a].resize(size());
+    f[a].resize(size());
+  }
+}
+
+template <class Real>
+void GridBlock::gather(const GridView<Real>& g) {
+  for_block(g, *this, [&](std::size_t k, std::size_t i) {
+    for (int a = 0; a < 3; ++a) {
+      u[a][k] = double(g.u[a][i]);
+      f[a][k] = double(g.force[a][i]);
+    }
+  });
+}
+
+template <class Real>
+void GridBlock::scatter(const GridView<Real>& g) const {
+  for_block(g, *this, [&](std::size_t k, std::size_t i) {
+    for (int a = 0; a < 3; ++a) {
+      g.u[a][i] = Real(u[a][k]);
+      g.force[a][i] = Real(f[a][k]);
+    }
+  });
+}
+
+template <class Real>
+void GridBlock::gather(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) {
+  for (std::size_t r = 0; r < n_runs; ++r)
+    for (int a = 0; a < 3; ++a) {
+      const Real* gu = g.u[a] + runs[r].cell;
+      const Real* gf = g.force[a] + runs[r].cell;
+      double* bu = u[a].data() + runs[r].offset;
+      double* bf = f[a].data() + runs[r].offset;
+      for (std::uint32_t k = 0; k < runs[r].count; ++k) {
+        bu[k] = double(gu[k]);
+        bf[k] = double(gf[k]);
+      }
+    }
+}
+
+template <class Real>
+void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const {
+  for (std::size_t r = 0; r < n_runs; ++r)
+    for (int a = 0; a < 3; ++a) {
+      Real* gu = g.u[a] + runs[r].cell;
+      Real* gf = g.force[a] + runs[r].cell;
+      const double* bu = u[a].data() + runs[r].offset;
+      const double* bf = f[a].data() + runs[r].offset;
+      for (std::uint32_t k = 0; k < runs[r].count; ++k) {
+        gu[k] = Real(bu[k]);
+        gf[k] = Real(bf[k]);
+      }
+    }
+}
+
+template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);
+template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t) const;
+template void GridBlock::gather<double>(const GridView<double>&);
+template void GridBlock::gather<float>(const GridView<float>&);
+template void GridBlock::scatter<double>(const GridView<double>&) const;
+template void GridBlock::scatter<float>(const GridView<float>&) const;
+
+BlockForcingResult block_direct_forcing(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
+                                        double spacing, Kernel kernel, GridBlock& block, MarkerSet& m,
+                                        std::size_t first, std::size_t last, const ForcingConfig& cfg,
+                                        BlockForcingScratch& scratch) {
+  if (!(cfg.response > 0.0))
+    throw std::invalid_argument("ibm::block_direct_forcing: response must be > 0");
+  if (first > last || last > m.size())
+    throw std::invalid_argument("ibm::block_direct_forcing: marker range outside the set");
+  return detail::with_kernel(kernel, [&]<Kernel K>() {
+    return forcing_k<K>(grid_n, periodic, spacing, block, m, first, last, cfg, scratch);
+  });
+}
+
+} // namespace lbmix::ibm

@@ -1,0 +1,117 @@
+// Multi-direct forcing of one body on a dense block (block_forcing.hpp) against the global
+// direct_forcing on the whole grid: the same algorithm, so the same result up to the order in which
+// the spreading adds up contributions at a node (round-off): a sphere that crosses periodic faces,
+// one against a wall, and one in a box so small that its block spans a whole periodic axis.
+#include "ibm/block_forcing.hpp"
+#include "ibm/rigid_bodies.hpp"
+#include "ibm/sphere_surface.hpp"
+#include "ibm/transfer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace lbmix::ibm {
+namespace {
+
+struct Setup {
+  std::array<int, 3> n;
+  std::array<bool, 3> periodic;
+  Vec3 centre;
+  double radius;
+};
+
+void compare(const Setup& su, Kernel k) {
+  Grid<double> global(su.n, su.periodic, 1.0), blocked(su.n, su.periodic, 1.0);
+  // A non-uniform starting field (and force), the same in both grids.
+  for (std::size_t i = 0; i < global.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double v = 0.01 * std::sin(0.37 * double(i) + a), f = 1e-5 * std::cos(0.11 * double(i) + a);
+      global.u[a][i] = blocked.u[a][i] = v;
+      global.force[a][i] = blocked.force[a][i] = f;
+    }
+  RigidBodies bodies;
+  bodies.add_body(bodies.add_template(sphere_markers(su.radius, 0.7)), su.centre, {0.01, -0.004, 0.002},
+                  {0.0, 0.001, 0.002});
+  MarkerSet mg, mb;
+  pose_markers(bodies, mg);
+  pose_markers(bodies, mb);
+  SpreadPlan plan;
+  plan.build(su.n, su.periodic, 1.0, k, mg);
+  ForcingConfig cfg;
+  cfg.response = 1.0;
+  cfg.max_iterations = 3;
+  const auto rg = direct_forcing(global.view(), plan, mg, cfg);
+
+  // The support box: the sphere, the kernel's half width and one node (as the coupling marks it).
+  const double reach = kernel_half_width(k) + 1.0;
+  std::array<int, 3> lo{}, len{};
+  for (int a = 0; a < 3; ++a) {
+    int l = int(std::floor(su.centre[a] - su.radius - reach)),
+        h = int(std::ceil(su.centre[a] + su.radius + reach));
+    if (!su.periodic[a]) {
+      l = std::max(l, 0);
+      h = std::min(h, su.n[a] - 1);
+    } else if (h - l + 1 > su.n[a]) {
+      l = 0;
+      h = su.n[a] - 1;
+    }
+    lo[a] = l;
+    len[a] = h - l + 1;
+  }
+  GridBlock block;
+  block.reshape(lo, len);
+  block.gather(blocked.view());
+  BlockForcingScratch scratch;
+  const auto rb = block_direct_forcing(su.n, su.periodic, 1.0, k, block, mb, 0, mb.size(), cfg, scratch);
+  block.scatter(blocked.view());
+
+  EXPECT_EQ(rb.iterations, rg.iterations);
+  EXPECT_NEAR(rb.max_error, rg.final_error.max, 1e-14);
+  EXPECT_NEAR(std::sqrt(rb.sum_sq_error / double(mb.size())), rg.final_error.rms, 1e-14);
+  double fmax = 0, dmax = 0, umax = 0, dumax = 0;
+  for (std::size_t i = 0; i < global.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      fmax = std::max(fmax, std::abs(global.force[a][i]));
+      dmax = std::max(dmax, std::abs(global.force[a][i] - blocked.force[a][i]));
+      umax = std::max(umax, std::abs(global.u[a][i]));
+      dumax = std::max(dumax, std::abs(global.u[a][i] - blocked.u[a][i]));
+    }
+  EXPECT_LT(dmax, 1e-13 * fmax) << kernel_name(k);
+  EXPECT_LT(dumax, 1e-13 * umax) << kernel_name(k);
+  for (std::size_t l = 0; l < mg.size(); ++l)
+    for (int a = 0; a < 3; ++a)
+      ASSERT_NEAR(mb.force[a][l], mg.force[a][l], 1e-12 * (1.0 + std::abs(mg.force[a][l]))) << l;
+}
+
+TEST(BlockForcing, EqualsTheGlobalForcingAcrossPeriodicFaces) {
+  for (Kernel k : {Kernel::Roma3, Kernel::Peskin4})
+    compare({{32, 28, 30}, {true, true, true}, {1.3, 26.8, 15.1}, 6.0}, k);
+}
+
+TEST(BlockForcing, EqualsTheGlobalForcingAtAWall) {
+  compare({{30, 30, 30}, {true, true, false}, {15.2, 14.6, 6.6}, 6.0},
+          Kernel::Roma3); // 0.1 above the floor plane
+}
+
+TEST(BlockForcing, EqualsTheGlobalForcingWhenTheBlockSpansAPeriodicAxis) {
+  compare({{14, 30, 30}, {true, true, true}, {3.1, 14.2, 15.5}, 4.5}, Kernel::Roma3);
+}
+
+TEST(BlockForcing, RefusesAStencilOutsideItsBlock) {
+  Grid<double> g({30, 30, 30}, {true, true, true}, 1.0);
+  RigidBodies bodies;
+  bodies.add_body(bodies.add_template(sphere_markers(4.0, 0.7)), {15, 15, 15});
+  MarkerSet m;
+  pose_markers(bodies, m);
+  GridBlock block;
+  block.reshape({12, 12, 12}, {6, 6, 6}); // far too small
+  block.gather(g.view());
+  BlockForcingScratch s;
+  EXPECT_THROW(
+      block_direct_forcing(g.n, g.periodic, 1.0, Kernel::Roma3, block, m, 0, m.size(), ForcingConfig{}, s),
+      std::invalid_argument);
+}
+
+} // namespace
+} // namespace lbmix::ibm
