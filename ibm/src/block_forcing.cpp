@@ -55,12 +55,34 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
   block_stencils<K>(grid_n, periodic, inv_h, b, m, first, last, s);
   const std::size_t nx = std::size_t(b.n[0]), nxy = nx * std::size_t(b.n[1]);
   const std::size_t count = last - first;
-  // The W^3 weights w = (w_z w_y) w_x and block indices of every marker, once for all sweeps.
-  s.w3.resize(count * W3);
-  s.i3.resize(count * W3);
+  // Per marker, the W^2 (z, y) row weights w_z w_y with their row starts, and the W x weights: the
+  // x nodes of a row are consecutive unless the block wraps a periodic x axis whole (then the
+  // general path with W^3 indices).
+  const bool rows = !(periodic[0] && b.n[0] == grid_n[0]);
+  constexpr int W2 = W * W;
+  if (rows) {
+    s.w3.resize(count * (W2 + W));
+    s.i3.resize(count * W2);
+  } else {
+    s.w3.resize(count * W3);
+    s.i3.resize(count * W3);
+  }
   for (std::size_t l = 0; l < count; ++l) {
     const double* w = &s.w[l * 3 * W];
     const int* ix = &s.first[l * 3 * W];
+    if (rows) {
+      double* wl = &s.w3[l * (W2 + W)];
+      std::uint32_t* il = &s.i3[l * W2];
+      for (int kz = 0; kz < W; ++kz)
+        for (int ky = 0; ky < W; ++ky) {
+          wl[kz * W + ky] = w[2 * W + kz] * w[W + ky];
+          il[kz * W + ky] = std::uint32_t(std::size_t(ix[2 * W + kz]) * nxy + std::size_t(ix[W + ky]) * nx +
+                                          std::size_t(ix[0]));
+        }
+      for (int kx = 0; kx < W; ++kx)
+        wl[W2 + kx] = w[kx];
+      continue;
+    }
     double* wl = &s.w3[l * W3];
     std::uint32_t* il = &s.i3[l * W3];
     int k = 0;
@@ -84,19 +106,32 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     for (int d = 0; d < 3; ++d)
       m.force[d][l] = 0.0;
 
+  // fn(node, weight) over the stencil of marker l (block-local).
+  auto for_stencil = [&](std::size_t l, auto&& fn) {
+    if (rows) {
+      const double* wl = &s.w3[l * (W2 + W)];
+      const std::uint32_t* il = &s.i3[l * W2];
+      for (int r = 0; r < W2; ++r)
+        for (int kx = 0; kx < W; ++kx)
+          fn(il[r] + std::uint32_t(kx), wl[r] * wl[W2 + kx]);
+    } else {
+      const double* wl = &s.w3[l * W3];
+      const std::uint32_t* il = &s.i3[l * W3];
+      for (int k = 0; k < W3; ++k)
+        fn(il[k], wl[k]);
+    }
+  };
+
   auto interpolate = [&](double& emax, double& esum) {
     emax = 0.0;
     esum = 0.0;
     for (std::size_t l = 0; l < count; ++l) {
-      const double* wl = &s.w3[l * W3];
-      const std::uint32_t* il = &s.i3[l * W3];
       double ax = 0.0, ay = 0.0, az = 0.0;
-      for (int k = 0; k < W3; ++k) {
-        const std::uint32_t i = il[k];
-        ax += wl[k] * ux[i];
-        ay += wl[k] * uy[i];
-        az += wl[k] * uz[i];
-      }
+      for_stencil(l, [&](std::uint32_t i, double wk) {
+        ax += wk * ux[i];
+        ay += wk * uy[i];
+        az += wk * uz[i];
+      });
       const std::size_t g = first + l;
       m.u_interp[0][g] = ax;
       m.u_interp[1][g] = ay;
@@ -109,6 +144,8 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     emax = std::sqrt(emax);
   };
 
+  // The sweeps update the velocity only (u += response S dF); the force density takes the
+  // markers' summed forces in one spreading at the end (f += S F), the same sum in another order.
   BlockForcingResult r;
   for (int it = 0;; ++it) {
     if (it == cfg.max_iterations && !cfg.measure_final_error)
@@ -116,7 +153,7 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     interpolate(r.max_error, r.sum_sq_error);
     if (it == cfg.max_iterations || r.max_error < cfg.tolerance)
       break;
-    // dF = (U_target - U)/response; F += dF; f += S dF; u += response S dF.
+    // dF = (U_target - U)/response; F += dF; u += response S dF.
     for (std::size_t l = 0; l < count; ++l) {
       const std::size_t g = first + l;
       const double dfx = (m.u_target[0][g] - m.u_interp[0][g]) * inv_response;
@@ -125,22 +162,25 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
       m.force[0][g] += dfx;
       m.force[1][g] += dfy;
       m.force[2][g] += dfz;
-      const double scale = m.area[g] * area_to_volume;
+      const double scale = m.area[g] * area_to_volume * cfg.response;
       const double gx = dfx * scale, gy = dfy * scale, gz = dfz * scale;
-      const double* wl = &s.w3[l * W3];
-      const std::uint32_t* il = &s.i3[l * W3];
-      for (int k = 0; k < W3; ++k) {
-        const std::uint32_t i = il[k];
-        const double cx = wl[k] * gx, cy = wl[k] * gy, cz = wl[k] * gz;
-        fx[i] += cx;
-        fy[i] += cy;
-        fz[i] += cz;
-        ux[i] += cfg.response * cx;
-        uy[i] += cfg.response * cy;
-        uz[i] += cfg.response * cz;
-      }
+      for_stencil(l, [&](std::uint32_t i, double wk) {
+        ux[i] += wk * gx;
+        uy[i] += wk * gy;
+        uz[i] += wk * gz;
+      });
     }
     ++r.iterations;
+  }
+  for (std::size_t l = 0; l < count; ++l) {
+    const std::size_t g = first + l;
+    const double scale = m.area[g] * area_to_volume;
+    const double gx = m.force[0][g] * scale, gy = m.force[1][g] * scale, gz = m.force[2][g] * scale;
+    for_stencil(l, [&](std::uint32_t i, double wk) {
+      fx[i] += wk * gx;
+      fy[i] += wk * gy;
+      fz[i] += wk * gz;
+    });
   }
   return r;
 }

@@ -354,23 +354,46 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
                                         double force_weight) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
   const Real extra = Real(force_weight - 0.5);
+  // Where the populations of an interior cell sit (populations(): slot i of the cell itself at
+  // even time, slot opposite(i) of the neighbour at -c_i at odd time), once for all cells.
+  const bool even = time_ % 2 == 0;
+  std::ptrdiff_t slot[Q];
+  for (int i = 0; i < Q; ++i) {
+    const std::ptrdiff_t off =
+        d3q19::c[i][0] + std::ptrdiff_t(nx_) * (d3q19::c[i][1] + std::ptrdiff_t(ny_) * d3q19::c[i][2]);
+    slot[i] = even ? std::ptrdiff_t(i) * std::ptrdiff_t(stride_)
+                   : std::ptrdiff_t(d3q19::opposite[i]) * std::ptrdiff_t(stride_) - off;
+  }
 #pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y) {
       const std::size_t row = index(0, y, z);
+      const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
       for (std::size_t x = 0; x < nx_; ++x) {
         if (!mask[row + x])
           continue;
-        const Macroscopic<Real> m = macroscopic(row + x);
+        const std::size_t idx = row + x;
+        Real f[Q];
+        if (interior_row && (even || (x > 0 && x + 1 < nx_)))
+          for (int i = 0; i < Q; ++i)
+            f[i] = f_[std::size_t(slot[i] + std::ptrdiff_t(idx))];
+        else
+          populations(idx, f);
+        Real F[3] = {0, 0, 0};
+        if (cfg_.with_force)
+          for (int a = 0; a < 3; ++a)
+            F[a] = force_[a][idx];
+        Macroscopic<Real> m{};
+        detail::moments(f, F[0], F[1], F[2], m.rho, m.u[0], m.u[1], m.u[2]);
         if (rho)
-          rho[row + x] = m.rho;
+          rho[idx] = m.rho;
         Real u[3] = {m.u[0], m.u[1], m.u[2]};
         if (cfg_.with_force && extra != Real(0))
           for (int a = 0; a < 3; ++a)
-            u[a] += extra * force_[a][row + x] / m.rho;
-        ux[row + x] = u[0];
-        uy[row + x] = u[1];
-        uz[row + x] = u[2];
+            u[a] += extra * F[a] / m.rho;
+        ux[idx] = u[0];
+        uy[idx] = u[1];
+        uz[idx] = u[2];
       }
     }
 }

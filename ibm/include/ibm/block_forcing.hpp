@@ -66,8 +66,8 @@ struct BlockForcingResult {
 struct BlockForcingScratch {
   std::vector<double> w;         // 3 axes x width weights per marker
   std::vector<int> first;        // 3 x width block-local node indices per marker
-  std::vector<double> w3;        // width^3 weights per marker
-  std::vector<std::uint32_t> i3; // width^3 block indices per marker
+  std::vector<double> w3;        // per marker: width^2 row weights and width x weights (or width^3)
+  std::vector<std::uint32_t> i3; // per marker: width^2 row starts (or width^3 block indices)
 };
 
 // Pre: every marker's stencil lies inside the block (the coupling's support box: the body, the
