@@ -96,12 +96,17 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
         }
       }
   }
-  double* ux = b.u[0].data();
-  double* uy = b.u[1].data();
-  double* uz = b.u[2].data();
-  double* fx = b.f[0].data();
-  double* fy = b.f[1].data();
-  double* fz = b.f[2].data();
+  // The velocity interleaved (x, y, z, 0 per node) for the sweeps: a node's three components in one
+  // 4-wide vector; back into the block at the end.
+  const std::size_t nb = b.size();
+  s.u4.resize(4 * nb);
+  double* u4 = s.u4.data();
+  for (std::size_t k = 0; k < nb; ++k) {
+    u4[4 * k] = b.u[0][k];
+    u4[4 * k + 1] = b.u[1][k];
+    u4[4 * k + 2] = b.u[2][k];
+    u4[4 * k + 3] = 0.0;
+  }
   for (std::size_t l = first; l < last; ++l)
     for (int d = 0; d < 3; ++d)
       m.force[d][l] = 0.0;
@@ -126,17 +131,19 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     emax = 0.0;
     esum = 0.0;
     for (std::size_t l = 0; l < count; ++l) {
-      double ax = 0.0, ay = 0.0, az = 0.0;
+      double acc[4] = {0.0, 0.0, 0.0, 0.0};
       for_stencil(l, [&](std::uint32_t i, double wk) {
-        ax += wk * ux[i];
-        ay += wk * uy[i];
-        az += wk * uz[i];
+        const double* p = u4 + 4 * std::size_t(i);
+#pragma omp simd
+        for (int a = 0; a < 4; ++a)
+          acc[a] += wk * p[a];
       });
       const std::size_t g = first + l;
-      m.u_interp[0][g] = ax;
-      m.u_interp[1][g] = ay;
-      m.u_interp[2][g] = az;
-      const double ex = m.u_target[0][g] - ax, ey = m.u_target[1][g] - ay, ez = m.u_target[2][g] - az;
+      m.u_interp[0][g] = acc[0];
+      m.u_interp[1][g] = acc[1];
+      m.u_interp[2][g] = acc[2];
+      const double ex = m.u_target[0][g] - acc[0], ey = m.u_target[1][g] - acc[1],
+                   ez = m.u_target[2][g] - acc[2];
       const double e2 = ex * ex + ey * ey + ez * ez;
       esum += e2;
       emax = std::max(emax, e2);
@@ -163,15 +170,24 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
       m.force[1][g] += dfy;
       m.force[2][g] += dfz;
       const double scale = m.area[g] * area_to_volume * cfg.response;
-      const double gx = dfx * scale, gy = dfy * scale, gz = dfz * scale;
+      const double gv[4] = {dfx * scale, dfy * scale, dfz * scale, 0.0};
       for_stencil(l, [&](std::uint32_t i, double wk) {
-        ux[i] += wk * gx;
-        uy[i] += wk * gy;
-        uz[i] += wk * gz;
+        double* p = u4 + 4 * std::size_t(i);
+#pragma omp simd
+        for (int a = 0; a < 4; ++a)
+          p[a] += wk * gv[a];
       });
     }
     ++r.iterations;
   }
+  for (std::size_t k = 0; k < nb; ++k) {
+    b.u[0][k] = u4[4 * k];
+    b.u[1][k] = u4[4 * k + 1];
+    b.u[2][k] = u4[4 * k + 2];
+  }
+  double* fx = b.f[0].data();
+  double* fy = b.f[1].data();
+  double* fz = b.f[2].data();
   for (std::size_t l = 0; l < count; ++l) {
     const std::size_t g = first + l;
     const double scale = m.area[g] * area_to_volume;

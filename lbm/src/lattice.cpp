@@ -364,36 +364,101 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
     slot[i] = even ? std::ptrdiff_t(i) * std::ptrdiff_t(stride_)
                    : std::ptrdiff_t(d3q19::opposite[i]) * std::ptrdiff_t(stride_) - off;
   }
+  // One cell through populations() (faces at odd time) or the slots (interior).
+  auto cell = [&](std::size_t idx, bool interior) {
+    Real f[Q];
+    if (interior)
+      for (int i = 0; i < Q; ++i)
+        f[i] = f_[std::size_t(slot[i] + std::ptrdiff_t(idx))];
+    else
+      populations(idx, f);
+    Real F[3] = {0, 0, 0};
+    if (cfg_.with_force)
+      for (int a = 0; a < 3; ++a)
+        F[a] = force_[a][idx];
+    Macroscopic<Real> m{};
+    detail::moments(f, F[0], F[1], F[2], m.rho, m.u[0], m.u[1], m.u[2]);
+    if (rho)
+      rho[idx] = m.rho;
+    Real u[3] = {m.u[0], m.u[1], m.u[2]};
+    if (cfg_.with_force && extra != Real(0))
+      for (int a = 0; a < 3; ++a)
+        u[a] += extra * F[a] / m.rho;
+    ux[idx] = u[0];
+    uy[idx] = u[1];
+    uz[idx] = u[2];
+  };
+  // A span of interior cells [idx, idx + len), direction by direction over the span (vectorised);
+  // per cell the same sums in the same order as detail::moments, so the same bits as cell().
+  auto span = [&](std::size_t idx, std::size_t len) {
+    constexpr std::size_t B = 64;
+    Real r[B], jx[B], jy[B], jz[B];
+    for (std::size_t s0 = 0; s0 < len; s0 += B) {
+      const std::size_t nb = std::min(B, len - s0), i0 = idx + s0;
+      for (std::size_t k = 0; k < nb; ++k)
+        r[k] = jx[k] = jy[k] = jz[k] = Real(0);
+      for (int i = 0; i < Q; ++i) {
+        const Real* p = f_.data() + std::ptrdiff_t(i0) + slot[i];
+        const Real cx = Real(d3q19::c[i][0]), cy = Real(d3q19::c[i][1]), cz = Real(d3q19::c[i][2]);
+#pragma omp simd
+        for (std::size_t k = 0; k < nb; ++k) {
+          r[k] += p[k];
+          jx[k] += cx * p[k];
+          jy[k] += cy * p[k];
+          jz[k] += cz * p[k];
+        }
+      }
+      const bool force = cfg_.with_force;
+      const Real* Fx = force ? force_[0].data() + i0 : nullptr;
+      const Real* Fy = force ? force_[1].data() + i0 : nullptr;
+      const Real* Fz = force ? force_[2].data() + i0 : nullptr;
+      for (std::size_t k = 0; k < nb; ++k) {
+        const Real fx = force ? Fx[k] : Real(0), fy = force ? Fy[k] : Real(0), fz = force ? Fz[k] : Real(0);
+        const Real inv = Real(1) / r[k];
+        Real u0 = (jx[k] + Real(0.5) * fx) * inv, u1 = (jy[k] + Real(0.5) * fy) * inv,
+             u2 = (jz[k] + Real(0.5) * fz) * inv;
+        if (force && extra != Real(0)) {
+          u0 += extra * fx / r[k];
+          u1 += extra * fy / r[k];
+          u2 += extra * fz / r[k];
+        }
+        if (rho)
+          rho[i0 + k] = r[k];
+        ux[i0 + k] = u0;
+        uy[i0 + k] = u1;
+        uz[i0 + k] = u2;
+      }
+    }
+  };
 #pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y) {
       const std::size_t row = index(0, y, z);
       const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
-      for (std::size_t x = 0; x < nx_; ++x) {
-        if (!mask[row + x])
+      std::size_t x = 0;
+      while (x < nx_) {
+        if (!mask[row + x]) {
+          ++x;
           continue;
-        const std::size_t idx = row + x;
-        Real f[Q];
-        if (interior_row && (even || (x > 0 && x + 1 < nx_)))
-          for (int i = 0; i < Q; ++i)
-            f[i] = f_[std::size_t(slot[i] + std::ptrdiff_t(idx))];
-        else
-          populations(idx, f);
-        Real F[3] = {0, 0, 0};
-        if (cfg_.with_force)
-          for (int a = 0; a < 3; ++a)
-            F[a] = force_[a][idx];
-        Macroscopic<Real> m{};
-        detail::moments(f, F[0], F[1], F[2], m.rho, m.u[0], m.u[1], m.u[2]);
-        if (rho)
-          rho[idx] = m.rho;
-        Real u[3] = {m.u[0], m.u[1], m.u[2]};
-        if (cfg_.with_force && extra != Real(0))
-          for (int a = 0; a < 3; ++a)
-            u[a] += extra * F[a] / m.rho;
-        ux[idx] = u[0];
-        uy[idx] = u[1];
-        uz[idx] = u[2];
+        }
+        std::size_t x1 = x;
+        while (x1 < nx_ && mask[row + x1])
+          ++x1;
+        if (!interior_row) {
+          for (; x < x1; ++x)
+            cell(row + x, false);
+          continue;
+        }
+        // At odd time the first and last cells of the row are on x faces.
+        const std::size_t lo = even ? x : std::max<std::size_t>(x, 1);
+        const std::size_t hi = even ? x1 : std::min(x1, nx_ - 1);
+        for (std::size_t c = x; c < lo; ++c)
+          cell(row + c, false);
+        if (lo < hi)
+          span(row + lo, hi - lo);
+        for (std::size_t c = std::max(hi, lo); c < x1; ++c)
+          cell(row + c, false);
+        x = x1;
       }
     }
 }

@@ -68,6 +68,7 @@ struct BlockForcingScratch {
   std::vector<int> first;        // 3 x width block-local node indices per marker
   std::vector<double> w3;        // per marker: width^2 row weights and width x weights (or width^3)
   std::vector<std::uint32_t> i3; // per marker: width^2 row starts (or width^3 block indices)
+  std::vector<double> u4;        // the block velocity interleaved, 4 per node
 };
 
 // Pre: every marker's stencil lies inside the block (the coupling's support box: the body, the
