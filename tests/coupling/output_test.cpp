@@ -327,6 +327,8 @@ TEST(RunOutput, WritesH5XdmfAndSummaryWithUnits) {
                        {"id", {10, 11}, 1, Quantity::dimensionless, true, ""},
                        {"velocity", {0, 0, -1, 0, 0, -2}, 3, Quantity::velocity, false, ""}});
     out->append_series("scalars", {double(step), 0.5}, "step,ke", {Quantity::time, Quantity::energy});
+    out->append_series("timed", {double(step), 0.1 * double(step), 2.0}, "step,t_s,x",
+                       {Quantity::time, Quantity::dimensionless, Quantity::length});
     out->commit();
     // After every commit run.h5 is a complete file holding this step (readers need no lock).
     EXPECT_EQ(H5File::open_read(folder.file("run.h5")).dims("/series/scalars")[0], std::size_t(step + 1));
@@ -350,6 +352,17 @@ TEST(RunOutput, WritesH5XdmfAndSummaryWithUnits) {
   EXPECT_EQ(h.read_string_attribute("/spheres/0000000001/radius", "units"), "lattice: dx");
   EXPECT_EQ(h.read_string_attribute("/spheres/0000000001/radius", "si_units"), "m");
   EXPECT_EQ(h.read_string_attribute("/series/scalars", "units"), "lattice: dt,lattice: rho_f dx^5/dt^2");
+  EXPECT_EQ(h.read_string_attribute("/series/scalars", "si_units"), "s,J");
+  // A t_s column is already in seconds: its unit says so and its factor is 1.
+  EXPECT_EQ(h.read_string_attribute("/series/timed", "units"), "lattice: dt,SI: s,lattice: dx");
+  EXPECT_EQ(h.read_string_attribute("/series/timed", "si_units"), "s,s,m");
+  // The array order and placement of field elements are stated on each dataset and on the file.
+  EXPECT_EQ(
+      h.read_string_attribute("/fields/fluid/0000000000/velocity", "array_order").rfind("[z][y][x][3]", 0),
+      0u);
+  EXPECT_EQ(h.read_string_attribute("/fields/slice_y/0000000000/ux", "array_order").rfind("[z][y][x] ", 0),
+            0u);
+  EXPECT_NE(h.read_string_attribute("/", "array_order").find("[z][y][x]"), std::string::npos);
   EXPECT_EQ(h.dims("/spheres/0000000001/velocity"), (std::vector<std::size_t>{2, 3}));
   EXPECT_EQ(h.read<std::int64_t>("/spheres/0000000002/id", true), (std::vector<std::int64_t>{10, 11}));
   const auto v = h.read<double>("/spheres/0000000001/velocity");

@@ -268,6 +268,20 @@ void H5File::set_attribute(std::string_view object, std::string_view name_sv, lo
   check(H5Awrite(attr.get(), H5T_NATIVE_LLONG, &value), "write attribute", name, path_);
 }
 
+void H5File::set_attribute(std::string_view object, std::string_view name_sv,
+                           const std::vector<double>& values) {
+  H5Id obj;
+  open_object(object, obj);
+  const std::string name(name_sv);
+  drop_attribute(obj.get(), name);
+  const hsize_t n = values.size();
+  H5Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  H5Id attr(check(H5Acreate2(obj.get(), name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                  "create attribute", name, path_),
+            H5Aclose);
+  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, values.data()), "write attribute", name, path_);
+}
+
 std::string H5File::read_string_attribute(std::string_view object, std::string_view name_sv) const {
   const std::string o = object.empty() ? "/" : std::string(object), name(name_sv);
   H5Id obj(check(H5Oopen(file_.get(), o.c_str(), H5P_DEFAULT), "open", o, path_), H5Oclose);

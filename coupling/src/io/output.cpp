@@ -17,13 +17,47 @@ namespace fs = std::filesystem;
 constexpr const char* kVisible = "run.h5";
 constexpr const char* kShadow = ".run.h5.shadow";
 constexpr const char* kPrevious = ".run.h5.previous";
+constexpr const char* kFieldOrderScalar = "[z][y][x] (C order, x fastest)";
+constexpr const char* kFieldOrderVector = "[z][y][x][3] (C order, x fastest; the last index is the x, y, z "
+                                          "component)";
 
-std::string join_units(const std::vector<Quantity>& q) {
-  std::string out;
+std::vector<std::string> split_columns(std::string_view columns) {
+  std::vector<std::string> out;
+  std::size_t pos = 0;
+  while (pos <= columns.size()) {
+    auto end = columns.find(',', pos);
+    if (end == std::string_view::npos)
+      end = columns.size();
+    out.emplace_back(columns.substr(pos, end - pos));
+    pos = end + 1;
+  }
+  return out;
+}
+
+// A series column already in SI seconds ("t_s": the time with [units]) rather than lattice units.
+bool si_seconds_column(const std::string& name) {
+  return name == "t_s";
+}
+
+// The per-column `units` (lattice), `si_units` and `to_si` of a series.
+struct SeriesUnits {
+  std::string lattice, si;
+  std::vector<double> to_si;
+};
+
+SeriesUnits series_units(std::string_view columns, const std::vector<Quantity>& q,
+                         const std::optional<Units>& units) {
+  const auto names = split_columns(columns);
+  SeriesUnits out;
   for (std::size_t i = 0; i < q.size(); ++i) {
-    if (i)
-      out += ',';
-    out += lattice_unit(q[i]);
+    const bool seconds = i < names.size() && si_seconds_column(names[i]);
+    if (i) {
+      out.lattice += ',';
+      out.si += ',';
+    }
+    out.lattice += seconds ? "SI: s" : std::string(lattice_unit(q[i]));
+    out.si += seconds ? "s" : q[i] == Quantity::dimensionless ? "1" : std::string(si_unit(q[i]));
+    out.to_si.push_back(seconds || !units ? 1.0 : units->scale(q[i]));
   }
   return out;
 }
@@ -81,6 +115,9 @@ RunOutput::create(const OutputFolder& folder, std::optional<Units> units,
       f.set_attribute("/", "version", version());
       f.set_attribute("/", "layout", "lbmix run.h5 v2: see the README's output section");
       f.set_attribute("/", "time_unit", "steps (dt); time_s with [units]");
+      f.set_attribute("/", "array_order",
+                      "fields [z][y][x] (scalars) and [z][y][x][3] (vectors), C order, x fastest, element "
+                      "[k][j][i] at first_node_xyz + (i, j, k) spacing_xyz; points [n][3] as x, y, z");
       for (const auto& [k, v] : attributes)
         f.set_attribute("/", k, v);
       f.close();
@@ -207,11 +244,18 @@ void RunOutput::append_series(std::string_view name, std::vector<double> row, st
     series_seen_.push_back(n);
   }
   auto data = std::make_shared<const std::vector<double>>(std::move(row));
-  const std::string cols(columns), units = join_units(quantities);
-  queue([path, data, cols, units, first](H5File& f) {
+  const std::string cols(columns);
+  const auto units = std::make_shared<const SeriesUnits>(series_units(columns, quantities, units_));
+  const bool si = units_.has_value();
+  queue([path, data, cols, units, first, si](H5File& f) {
     f.append_row(path, *data, first ? cols : "");
-    if (first)
-      f.set_attribute(path, "units", units);
+    if (first) {
+      f.set_attribute(path, "units", units->lattice);
+      if (si) {
+        f.set_attribute(path, "si_units", units->si);
+        f.set_attribute(path, "to_si", units->to_si);
+      }
+    }
   });
 }
 
@@ -303,10 +347,16 @@ void RunOutput::write_field(std::string_view collection_sv, long long step, cons
   XdmfBlock block = layout;
   block.attributes.clear();
   const std::optional<double> time_s = units_ ? std::optional(units_->time_si(double(step))) : std::nullopt;
-  auto write_all = [data, stored, step, time_s, this](H5File& f, const std::string& root) {
+  const std::vector<double> first_node{layout.origin[0], layout.origin[1], layout.origin[2]},
+      spacing{layout.spacing[0], layout.spacing[1], layout.spacing[2]};
+  auto write_all = [data, stored, step, time_s, first_node, spacing, this](H5File& f,
+                                                                           const std::string& root) {
     for (const auto& d : *data) {
       const std::string path = root + "/" + d.name;
       f.write<T>(path, d.values, d.dims, stored);
+      f.set_attribute(path, "array_order", d.dims.size() == 4 ? kFieldOrderVector : kFieldOrderScalar);
+      f.set_attribute(path, "first_node_xyz", first_node);
+      f.set_attribute(path, "spacing_xyz", spacing);
       f.set_attribute(path, "units", std::string(lattice_unit(d.quantity)));
       if (units_ && d.quantity != Quantity::dimensionless) {
         f.set_attribute(path, "si_units", std::string(si_unit(d.quantity)));

@@ -72,6 +72,8 @@ public:
   }
   void set_attribute(std::string_view object, std::string_view name, double value);
   void set_attribute(std::string_view object, std::string_view name, long long value);
+  // A 1-D float64 array attribute (e.g. one factor per column).
+  void set_attribute(std::string_view object, std::string_view name, const std::vector<double>& values);
   std::string read_string_attribute(std::string_view object, std::string_view name) const;
   double read_double_attribute(std::string_view object, std::string_view name) const;
   long long read_int_attribute(std::string_view object, std::string_view name) const;

@@ -9,12 +9,16 @@
 // that converts the stored lattice value to SI):
 //   /                          attributes: config (resolved TOML), code_version, version, ...
 //   /series/<name>             [rows x k] time series, one row per output step; attributes
-//                              `columns` and `units` (comma-separated, one per column); the first
-//                              column is always `step`
+//                              `columns` and `units` (comma-separated, one per column; a `t_s`
+//                              column is already SI seconds: "SI: s"), with [units] also
+//                              `si_units` (comma-separated) and `to_si` (one factor per column);
+//                              the first column is always `step`
 //   /<points>/<step>/...       a point set (spheres, impeller markers) at output step <step>:
 //                              position [n x 3] and per point [n] or [n x 3]; group attributes step
 //                              and, with [units], time_s
-//   /fields/<grid>/<step>/...  a slice [nz][ny][nx] (scalars) or [nz][ny][nx][3] (vectors)
+//   /fields/<grid>/<step>/...  a slice [nz][ny][nx] (scalars) or [nz][ny][nx][3] (vectors); each
+//                              field dataset has `array_order`, `first_node_xyz` (the position of
+//                              element [0][0][0]) and `spacing_xyz` (the file: `array_order`)
 //   /fields/<grid>/<step>      3-D fields: an external link to fields/<grid>_<step>.h5 (h5py follows
 //                              it; ParaView reads that file directly through <grid>.xdmf)
 // Step groups are zero-padded to ten digits, so that they sort by step.
