@@ -95,3 +95,8 @@ if(TARGET lbmix AND LBMIX_PYTHON)
       CHECK "u_max_rel_error <= 0.03" "min_gap_m >= 0")
   endforeach()
 endif()
+
+# Output that ParaView and Python open right (validation/paraview/).
+if(TARGET lbmix AND LBMIX_PYTHON)
+  add_subdirectory(paraview)
+endif()
