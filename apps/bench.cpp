@@ -69,7 +69,13 @@ void register_bench(CLI::App& app, Action& action) {
                         : o.precision == "both" ? lbm::BenchPrecision::Both
                                                 : lbm::BenchPrecision::Double;
       o.cfg.log = &std::cout;
-      const auto figures = lbm::run_benchmark(o.cfg);
+      const int threads = o.cfg.threads > 0 ? o.cfg.threads : omp_get_max_threads();
+      if (o.cfg.thread_scan && threads == 1)
+        fmt::print("--thread-scan with 1 thread available: measured 1 thread only, no speed-up to report "
+                   "(give --threads 2 or more, or set OMP_NUM_THREADS)\n");
+      auto figures = lbm::run_benchmark(o.cfg);
+      if (o.cfg.thread_scan)
+        figures.emplace_back("thread_scan_points", double(threads));
       report_figures(fmt::format("lbmix bench lbm: {}^3, {}, {}", o.cfg.size, o.precision, o.collision),
                      figures, o.json,
                      {{"benchmark", "lbm"}, {"precision", o.precision}, {"collision", o.collision}});

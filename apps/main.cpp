@@ -2,6 +2,7 @@
 // (numerical failure).
 #include "coupling/errors.hpp"
 #include "coupling/io/h5.hpp"
+#include "coupling/version.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   lbmix::coupling::h5_no_cleanup_at_exit();
   CLI::App app{"lbmix: particle-resolved simulation of dense solid-liquid suspensions\n"
                "(lattice Boltzmann + immersed boundaries + hard-sphere collisions and lubrication)"};
+  app.set_version_flag("--version", lbmix::coupling::version_string(), "Print the version and exit");
   app.require_subcommand(1);
   lbmix::apps::Action action;
   lbmix::apps::register_bench(app, action);

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <ostream>
 
 namespace lbmix::coupling {
 
@@ -51,8 +52,11 @@ public:
     u_.push_back(s.fluid->total_momentum()[0] / cells_);
     if (!std::isfinite(u_.back()))
       throw NumericalError("calibration run diverged (non-finite velocity)");
-    if (u_.size() < 3)
+    if (u_.size() < 3) {
+      if (log_) // every sample is a progress line (a slow case samples only every few thousand steps)
+        *log_ << fmt::format("    step {:>8d}  U = {:.8e}", p.step, u_.back()) << std::endl;
       return ObserverAction::Continue;
+    }
     const std::size_t k = u_.size();
     const double u1 = u_[k - 3], u2 = u_[k - 2], u3 = u_[k - 1];
     const double d1 = u2 - u1, d2 = u3 - u2;
@@ -64,8 +68,9 @@ public:
     if (std::abs(d2) < tolerance_ * std::abs(u3) * 1e-3)
       extrap_ = u3; // converged directly
     if (log_)
-      *log_ << fmt::format("    step {:>8d}  U = {:.8e}  ratio {:.5f}  extrapolated {:.8e}\n", p.step, u3, r,
-                           extrap_);
+      *log_ << fmt::format("    step {:>8d}  U = {:.8e}  ratio {:.5f}  extrapolated {:.8e}", p.step, u3, r,
+                           extrap_)
+            << std::endl;
     const bool done =
         std::isfinite(prev_extrap_) && std::abs(extrap_ - prev_extrap_) < tolerance_ * std::abs(extrap_);
     prev_extrap_ = extrap_;
@@ -129,7 +134,13 @@ DragRunResult run_drag(const DragRunConfig& cfg) {
   DriverConfig dc;
   dc.steps = (cfg.max_steps + interval - 1) / interval * interval;
   dc.log = cfg.log;
-  dc.progress_interval_s = 30;
+  dc.progress_interval_s = 10;
+  if (cfg.log)
+    *cfg.log << fmt::format(
+                    "    box {}^3, a_g = {:.5f}: U sampled every {} steps, at most {} steps; a progress "
+                    "line every {:.0f} s",
+                    N, cfg.input_radius, interval, dc.steps, dc.progress_interval_s)
+             << std::endl;
   dc.handle_signals = false;
   RunDriver driver(state, step, dc);
   driver.add(conv);
@@ -160,13 +171,13 @@ CalibrationResult calibrate(const CalibrationConfig& cfg) {
   double ag_prev = run.input_radius > 0 ? run.input_radius : A - 0.5;
   run.input_radius = ag_prev;
   if (cfg.run.log)
-    *cfg.run.log << fmt::format("  a_g = {:.5f} ...\n", ag_prev);
+    *cfg.run.log << fmt::format("  a_g = {:.5f} ...", ag_prev) << std::endl;
   DragRunResult r = run_drag(run);
   double a_prev = r.hydrodynamic_radius;
   double ag = ag_prev + (A - a_prev);
   res.iterations = 1;
   if (cfg.run.log)
-    *cfg.run.log << fmt::format("  a_g = {:.5f} -> a = {:.5f}\n", ag_prev, a_prev);
+    *cfg.run.log << fmt::format("  a_g = {:.5f} -> a = {:.5f}", ag_prev, a_prev) << std::endl;
   double a = a_prev;
   while (std::abs(a - A) > cfg.radius_tolerance && res.iterations < cfg.max_iterations) {
     run.input_radius = ag;
@@ -174,7 +185,7 @@ CalibrationResult calibrate(const CalibrationConfig& cfg) {
     a = r.hydrodynamic_radius;
     ++res.iterations;
     if (cfg.run.log)
-      *cfg.run.log << fmt::format("  a_g = {:.5f} -> a = {:.5f}\n", ag, a);
+      *cfg.run.log << fmt::format("  a_g = {:.5f} -> a = {:.5f}", ag, a) << std::endl;
     const double slope = (a - a_prev) / (ag - ag_prev);
     ag_prev = ag;
     a_prev = a;
@@ -187,7 +198,8 @@ CalibrationResult calibrate(const CalibrationConfig& cfg) {
     c.box = box;
     c.input_radius = res.input_radius;
     if (cfg.run.log)
-      *cfg.run.log << fmt::format("  drag check in box {} with a_g = {:.5f} ...\n", box, c.input_radius);
+      *cfg.run.log << fmt::format("  drag check in box {} with a_g = {:.5f} ...", box, c.input_radius)
+                   << std::endl;
     const DragRunResult cr = run_drag(c);
     const double k = drag_coefficient(cr, A, c.nu);
     const double k_sa = reference::sangani_acrivos_sc_drag(2 * A / box);
