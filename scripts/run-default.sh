@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # The main job of the README on its built-in default case: installs what is missing, builds, and
-# runs the default case. Output goes to ./out/default (figures in out/default/*.json).
+# runs the demo stirred tank (`lbmix tank demo`: Derksen 2012's tank reduced to run end to end in
+# under 15 minutes on 2 cores), then draws its figures. Output: out/tank_demo (run.h5, XDMF for
+# ParaView, summary.json, figures/*.png). Rerunning replaces the earlier results (kept in
+# out/tank_demo/previous_run/ until the new run completes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-mkdir -p out/default
-./build/apps/lbmix bench lbm --size 128 --steps 100 --precision both --thread-scan \
-  --json out/default/bench_lbm.json
-# The coupled method on the default validation case: ten Cate E4 at d = 8 cells (about a minute).
-./build/apps/lbmix settle --case E4 --diameter-cells 8 --json out/default/settle_E4.json
-/usr/bin/python3 validation/plot_settle.py out/default/settle_E4.png out/default/settle_E4.json || true
+mkdir -p out
+overwrite=()
+[ -e out/tank_demo/run.h5 ] && overwrite=(--overwrite)
+./build/apps/lbmix tank demo --output out/tank_demo "${overwrite[@]}" --json out/tank_demo.json
+/usr/bin/python3 validation/tank/plot_tank.py out/tank_demo out/tank_demo/figures --paper-levels

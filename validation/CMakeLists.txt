@@ -78,6 +78,11 @@ if(TARGET lbmix AND LBMIX_PYTHON)
   add_test(NAME restart_kill_resume_quick
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart/kill_and_resume.sh $<TARGET_FILE:lbmix> ${VAL_OUT}/kill_resume)
   set_tests_properties(restart_kill_resume_quick PROPERTIES LABELS validation-quick)
+  # The demo tank: 60 steps on 1 thread = 30 on 2 threads resumed to 60, bit for bit (run.h5 with the
+  # tank diagnostics, XDMF, summary.json).
+  add_test(NAME tank_restart_threads_quick
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tank/restart_threads.sh $<TARGET_FILE:lbmix> ${VAL_OUT}/tank_restart)
+  set_tests_properties(tank_restart_threads_quick PROPERTIES LABELS validation-quick)
 
   # --- full (not in CI) ---------------------------------------------------------------------------
   # The paper's calibrations (a = 6 and 7 at nu = 0.003); drag check within 2 % (issue 5).

@@ -36,6 +36,13 @@ double sphere_volume(double a) {
   return 4.0 / 3.0 * kPi * a * a * a;
 }
 
+// What the demo keeps of the paper's base case and what it breaks (printed at its start).
+constexpr const char* kDemoSimilarity =
+    "demo: keeps theta = 24, rho_s/rho = 2.5, phi = 0.083, H/L, D/L, V_i/L^3 and nu = 0.003; breaks Re "
+    "(410 instead of 1920), D/a0 (9.6 instead of 24: spheres 2.5 times larger against the impeller), M "
+    "(228 instead of 3600), the resolution (a0 = 4 instead of 6) and the run length (12 revolutions; the "
+    "paper's averages are over tN = 20-50)";
+
 // The paper's presets ("Flow System", Table 1, "Shields number effects", "Bidisperse systems").
 TankConfig preset(const std::string& name) {
   TankConfig c;
@@ -61,18 +68,15 @@ TankConfig preset(const std::string& name) {
     return c;
   }
   if (name == "demo") {
-    // A reduced tank that runs end to end in minutes on 2 cores. Keeps theta = 24, rho_s/rho = 2.5,
-    // phi = 0.083 (M follows), H/L, D/L, V_i/L^3 and nu = 0.003; breaks Re (410 instead of 1920),
-    // D/a0 (9.6 instead of 24: bigger spheres relative to the impeller), M (228 instead of 3600),
-    // the resolution (a0 = 4) and the run length (20 revolutions; the paper's averages start at 20).
+    // A reduced tank that runs end to end in under 15 minutes on 2 cores (kDemoSimilarity).
     c.radius = 4;
     c.impeller_over_radius = 9.6; // D = 38.4, L = 96, H = 80
     c.reynolds = 409.6;           // with nu = 0.003: 1200 steps per revolution, tip speed 0.10
     c.spheres = 228;
-    c.revolutions = 20;
-    c.diagnostics.profile_windows = {{0, 1}, {2, 3}, {4, 5}, {9, 10}, {19, 20}};
-    c.diagnostics.average_window = {10, 20};
-    c.diagnostics.slip_times = {10, 20};
+    c.revolutions = 12;
+    c.diagnostics.profile_windows = {{0, 1}, {2, 3}, {5, 6}, {11, 12}};
+    c.diagnostics.average_window = {6, 12};
+    c.diagnostics.slip_times = {6, 12};
     return c;
   }
   std::string list;
@@ -184,6 +188,8 @@ double schiller_naumann_terminal_velocity(double a, double density_ratio, double
 
 void print_tank_setup(std::ostream& os, const TankConfig& c, const TankGeometry& g) {
   os << fmt::format("lbmix tank: {} (preset {})\n", c.source, c.preset);
+  if (c.preset == "demo")
+    os << "  " << kDemoSimilarity << "\n";
   TankGroups groups;
   groups.reynolds = c.reynolds;
   groups.shields = c.shields;
