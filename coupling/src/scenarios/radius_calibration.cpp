@@ -1,7 +1,9 @@
 #include "coupling/scenarios/radius_calibration.hpp"
 
+#include "coupling/errors.hpp"
 #include "coupling/scenarios/calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -77,7 +79,8 @@ double calibrated_input_radius(const RadiusCalibrationKey& key, std::ostream* lo
   }
   CalibrationConfig cc;
   cc.target_radius = key.radius;
-  cc.run.box = int(std::lround(4 * key.radius));
+  // Box 4A, and at least 2A + 5 (calibrate() needs a sphere diameter below box - 4).
+  cc.run.box = std::max(int(std::lround(4 * key.radius)), int(std::ceil(2 * key.radius)) + 5);
   cc.run.nu = key.nu;
   cc.run.kernel = key.kernel;
   cc.run.marker_spacing = key.marker_spacing;
@@ -89,6 +92,11 @@ double calibrated_input_radius(const RadiusCalibrationKey& key, std::ostream* lo
         "calibrating the input radius for a = {} at nu = {:.6g} (box {}; once, then cached in {}) "
         "...\n",
         key.radius, key.nu, cc.run.box, cache.string());
+  if (!(key.radius > 1.5))
+    throw InputError(
+        fmt::format("a sphere of radius {} has no input_radius and is too small to calibrate one "
+                    "(accepted: radius > 1.5); give the sphere's input_radius",
+                    key.radius));
   const double ag = calibrate(cc).input_radius;
   std::error_code ec;
   std::filesystem::create_directories(cache.parent_path(), ec);
