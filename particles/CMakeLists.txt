@@ -6,6 +6,7 @@ lbmix_add_library(particles
     src/hard_sphere_events.cpp
     src/equations_of_motion.cpp
     src/lubrication.cpp
+    src/resistance_functions.cpp
     src/placement.cpp
     src/bed_generator.cpp
     src/benchmark.cpp
