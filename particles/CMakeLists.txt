@@ -6,7 +6,10 @@ lbmix_add_library(particles
     src/hard_sphere_events.cpp
     src/equations_of_motion.cpp
     src/lubrication.cpp
+    src/near_contact.cpp
+    src/implicit_lubrication.cpp
     src/resistance_functions.cpp
+    src/velocity_update.cpp
     src/placement.cpp
     src/bed_generator.cpp
     src/benchmark.cpp

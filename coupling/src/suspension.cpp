@@ -38,10 +38,6 @@ ibm::GridView<double> grid_view(lbm::Lattice<double>& lat) {
   return g;
 }
 
-double sphere_volume(double a) {
-  return 4.0 / 3.0 * M_PI * a * a * a;
-}
-
 // Index of the node (x, y, z) of an unwrapped support box, wrapped onto the lattice (boxes are
 // clamped on walled axes, so only periodic axes ever wrap).
 std::size_t wrapped_index(const lbm::Lattice<double>& lat, int x, int y, int z) {
@@ -122,8 +118,15 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
   lp.s0_over_a = cfg_.lubrication_s0_over_a;
   lp.s1_over_a = cfg_.lubrication_s1_over_a;
   lp.reference_radius = cfg_.lubrication_reference_radius;
-  lp.walls = false; // sphere-wall lubrication is integrated implicitly in particles_substep
+  lp.walls = false; // sphere-wall lubrication is integrated implicitly (particles::ImplicitLubrication)
   lubrication_ = std::make_unique<particles::LubricationForces>(lp);
+  particles::NearContactParams np;
+  np.model = particles::LubricationModel::Paper;
+  np.viscosity = lp.viscosity;
+  np.s0_over_a = lp.s0_over_a;
+  np.s1_over_a = lp.s1_over_a;
+  np.reference_radius = lp.reference_radius;
+  implicit_lubrication_ = std::make_unique<particles::ImplicitLubrication>(np, /*pairs=*/false);
 
   // One marker template per distinct input radius.
   std::map<double, std::int32_t> template_of_radius;
@@ -142,8 +145,10 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
   ib_force_.assign(n, Eigen::Vector3d::Zero());
   ib_torque_.assign(n, Eigen::Vector3d::Zero());
   lub_force_.assign(n, Eigen::Vector3d::Zero());
-  prev_velocity_ = spheres_.velocity;
-  prev_omega_ = spheres_.angular_velocity;
+  particle_force_.assign(n, Eigen::Vector3d::Zero());
+  internal_dp_.assign(n, Eigen::Vector3d::Zero());
+  internal_dl_.assign(n, Eigen::Vector3d::Zero());
+  previous_.reset(spheres_);
   internal_p_.assign(n, Eigen::Vector3d::Zero());
   internal_l_.assign(n, Eigen::Vector3d::Zero());
   prev_internal_p_ = internal_p_;
@@ -290,74 +295,39 @@ void Suspension::measure_internal_momentum() {
   }
 }
 
-Eigen::Vector3d Suspension::implicit_wall_lubrication(std::size_t i, double mp, double dt) {
-  // Sphere-wall lubrication (paper Eq. 4 in the a_i -> infinity limit): F = -c (u.n) n with
-  // c = 6 pi mu a^2 (1/max(s, s1) - 1/s0) for a gap s <= s0, n the unit normal toward the wall.
-  // Near saturation c dt/m_p is large (about 9 for a = 4 cells at ten Cate's E4 viscosity), where
-  // an explicit update reverses and amplifies the approach velocity: integrate it implicitly,
-  // u.n <- (u.n)/(1 + c dt/m_p), which only ever slows the normal motion. Returns the force.
-  const double a = spheres_.radius[i];
-  const double a_ref = cfg_.lubrication_reference_radius > 0 ? cfg_.lubrication_reference_radius : a;
-  const double s0 = cfg_.lubrication_s0_over_a * a_ref, s1 = cfg_.lubrication_s1_over_a * a_ref;
-  const double mu = fluid_viscosity(); // rho_f = 1
-  Eigen::Vector3d& u = spheres_.velocity[i];
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();
-  for (int ax = 0; ax < 3; ++ax) {
-    if (box_.periodic[ax])
-      continue;
-    for (int side = 0; side < 2; ++side) {
-      const double gap =
-          side == 0 ? spheres_.position[i][ax] - a - box_.lo[ax] : box_.hi[ax] - spheres_.position[i][ax] - a;
-      if (gap > s0)
-        continue;
-      const double c =
-          particles::lubrication_magnitude(mu, std::numeric_limits<double>::infinity(), a, gap, 1.0, s0, s1);
-      const double sign = side == 0 ? -1.0 : 1.0; // component of u toward this wall: sign * u[ax]
-      const double un = sign * u[ax];
-      const double un_new = un / (1.0 + std::abs(c) * dt / mp);
-      force[ax] += sign * mp * (un_new - un) / dt;
-      u[ax] = sign * un_new;
-    }
-  }
-  return force;
-}
-
 void Suspension::particles_substep() {
   const std::size_t n = spheres_.size();
   if (n == 0)
     return;
+  // Explicit sphere-sphere lubrication (paper Eq. 4), a force of this step's velocity update.
   if (cfg_.lubrication)
     lubrication_->compute(spheres_, box_, lub_force_);
-  const double dt = 1.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (init_[i].motion != SphereMotion::Free)
-      continue; // fixed and driven spheres keep their prescribed velocity
-    const double a = spheres_.radius[i], rho_p = spheres_.density[i];
-    const double mp = rho_p * sphere_volume(a), mf = sphere_volume(a); // rho_f = 1
-    const Eigen::Vector3d force = ib_force_[i] + lub_force_[i] + (mp - mf) * cfg_.gravity;
-    const double ip = 0.4 * mp * a * a;
-    Eigen::Vector3d& u = spheres_.velocity[i];
-    Eigen::Vector3d& w = spheres_.angular_velocity[i];
-    const Eigen::Vector3d du_old = u - prev_velocity_[i], dw_old = w - prev_omega_[i];
-    prev_velocity_[i] = u;
-    prev_omega_[i] = w;
-    if (cfg_.integrator == ParticleIntegrator::InternalMomentum) {
-      u += (dt * force + (internal_p_[i] - prev_internal_p_[i])) / mp;
-      w += (dt * ib_torque_[i] + (internal_l_[i] - prev_internal_l_[i])) / ip;
-    } else if (cfg_.integrator == ParticleIntegrator::SplitDerivative) {
-      u += dt * force / mp + (mf / mp) * du_old;
-      w += dt * ib_torque_[i] / ip + (1.0 / rho_p) * dw_old;
-    } else {
-      // (m_p - m_f) dU/dt = F: unstable as rho_p -> rho_f; kept to show why the split is used.
-      u += dt * force / (mp - mf);
-      w += dt * ib_torque_[i] / (ip * (1.0 - 1.0 / rho_p));
+  const double dt = 1.0, rho_f = 1.0;
+  for (std::size_t i = 0; i < n; ++i)
+    particle_force_[i] = ib_force_[i] + lub_force_[i];
+  // Velocity update of the free spheres (particles/velocity_update.hpp); fixed and driven spheres
+  // keep their prescribed velocity.
+  if (cfg_.integrator == ParticleIntegrator::InternalMomentum) {
+    for (std::size_t i = 0; i < n; ++i) {
+      internal_dp_[i] = internal_p_[i] - prev_internal_p_[i];
+      internal_dl_[i] = internal_l_[i] - prev_internal_l_[i];
     }
-    if (cfg_.lubrication)
-      lub_force_[i] += implicit_wall_lubrication(i, mp, dt);
-    if (!u.allFinite() || !w.allFinite())
+    particles::internal_momentum_update(spheres_, dt, rho_f, cfg_.gravity, particle_force_, ib_torque_,
+                                        internal_dp_, internal_dl_, previous_);
+  } else if (cfg_.integrator == ParticleIntegrator::SplitDerivative) {
+    particles::split_derivative_update(spheres_, dt, rho_f, cfg_.gravity, particle_force_, ib_torque_,
+                                       previous_);
+  } else {
+    particles::rigid_internal_fluid_update(spheres_, dt, rho_f, cfg_.gravity, particle_force_, ib_torque_,
+                                           previous_);
+  }
+  // Sphere-wall lubrication, backward Euler after the update (particles/implicit_lubrication.hpp).
+  if (cfg_.lubrication)
+    implicit_lubrication_->apply(spheres_, box_, dt, lub_force_);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!spheres_.velocity[i].allFinite() || !spheres_.angular_velocity[i].allFinite())
       throw NumericalError(
           fmt::format("sphere {} has a non-finite velocity at step {} (instability)", i, time_));
-  }
   report_.events = events_->advance_with_collisions(spheres_, dt);
 }
 

@@ -4,6 +4,8 @@ add_executable(test_particles
   neighbour_search_test.cpp
   lubrication_test.cpp
   resistance_functions_test.cpp
+  implicit_lubrication_test.cpp
+  velocity_update_test.cpp
   body_contact_test.cpp
   equations_of_motion_test.cpp
   bed_generator_test.cpp

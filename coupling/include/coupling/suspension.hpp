@@ -5,24 +5,20 @@
 //   2. ibm        reset the IB part of the force to the body force; interpolate the fluid velocity
 //                 at the markers of every sphere (at its current pose), multi-direct forcing to
 //                 the rigid surface velocity, spread; sum force and torque per sphere
-//   3. particles  lubrication (paper Eq. 4); velocity update (split derivative, below); motion with
-//                 hard-sphere events inside the step; new pose of the markers
+//   3. particles  explicit sphere-sphere lubrication (paper Eq. 4); velocity update of the free
+//                 spheres (particles/velocity_update.hpp); implicit sphere-wall lubrication
+//                 (particles/implicit_lubrication.hpp); motion with hard-sphere events inside the
+//                 step; new pose of the markers
 //
-// Particle velocity update. The IB force F_ib is the reaction of the force that drives the fluid to
-// the sphere's motion, inside the sphere too, so it contains the rate of change of the momentum of
-// the fluid inside the sphere, which a real solid does not have. Three updates are offered:
-// - InternalMomentum (default; Breugem 2012, JCP 231:4469, Eq. 23-24; Kempe & Froehlich 2012): the
-//   internal fluid's momentum is measured on the grid, P = rho_f sum_cells phi u, with phi the
-//   cell's volume fraction inside the hydrodynamic radius, and
-//     m_p (U^{n+1} - U^n)/dt = F_ib + (P^n - P^{n-1})/dt + F_lub + (m_p - m_f) g,
-//     I_p (W^{n+1} - W^n)/dt = T_ib + (L^n - L^{n-1})/dt,   L = rho_f sum phi (x - c) x u.
-//   It adds back exactly the impulse the IB put into the internal fluid, whatever the stiffness of
-//   the forcing, and stays stable down to rho_p/rho_f ~ 0.3 (Breugem).
-// - SplitDerivative (Feng & Michaelides 2009, Comput. Fluids 38:370; the paper's choice) models that
-//   impulse as m_f (U^n - U^{n-1}) of a rigidly co-moving internal fluid:
-//     m_p (U^{n+1} - U^n)/dt - m_f (U^n - U^{n-1})/dt = F_ib + F_lub + (m_p - m_f) g,
-//   a lagged geometric series with ratio rho_f/rho_p < 1. Offered for comparison.
-// - RigidInternalFluid (Uhlmann 2005): (m_p - m_f) dU/dt = F_ib + ...; unstable below ~1.2.
+// Particle velocity update (the physics: particles/velocity_update.hpp). The IB force F_ib contains
+// the rate of change of the momentum of the fluid inside the sphere, which a real solid does not
+// have. Three updates are offered:
+// - InternalMomentum (default; Breugem 2012): the internal fluid's momentum is measured here on the
+//   grid, P = rho_f sum_cells phi u, L = rho_f sum phi (x - c) x u (phi the cell's volume fraction
+//   inside the hydrodynamic radius), and its increments are handed to the kernel.
+// - SplitDerivative (Feng & Michaelides 2009; the paper's choice): the internal fluid as a rigidly
+//   co-moving mass, lagged one step. Offered for comparison.
+// - RigidInternalFluid (Uhlmann 2005): unstable below rho_p/rho_f ~ 1.2.
 //
 // Radii: markers sit on the input radius a_g; mass, buoyancy, collisions and lubrication use the
 // hydrodynamic radius a (Ladd 1994; the paper: a = 6 from a_g = 5.52 at nu = 0.003).
@@ -34,8 +30,10 @@
 #include "ibm/transfer.hpp"
 #include "lbm/lattice.hpp"
 #include "particles/hard_sphere_events.hpp"
+#include "particles/implicit_lubrication.hpp"
 #include "particles/lubrication.hpp"
 #include "particles/sphere_set.hpp"
+#include "particles/velocity_update.hpp"
 
 #include <Eigen/Core>
 
@@ -120,7 +118,6 @@ private:
   void particles_substep();
   void mark_supports();
   void measure_internal_momentum();
-  Eigen::Vector3d implicit_wall_lubrication(std::size_t i, double mp, double dt);
 
   SuspensionConfig cfg_;
   std::vector<SphereInit> init_;
@@ -129,6 +126,7 @@ private:
   particles::SphereSet spheres_;
   std::unique_ptr<particles::HardSphereEvents> events_;
   std::unique_ptr<particles::LubricationForces> lubrication_;
+  std::unique_ptr<particles::ImplicitLubrication> implicit_lubrication_;
   ibm::RigidBodies bodies_;
   ibm::MarkerSet markers_;
   ibm::SpreadPlan plan_;
@@ -136,7 +134,9 @@ private:
   std::vector<std::uint8_t> mask_;         // cells whose velocity the IB reads this step
   std::vector<std::array<int, 6>> marked_; // boxes marked in mask_ (lo, hi per axis), for clearing
   std::vector<Eigen::Vector3d> ib_force_, ib_torque_, lub_force_;
-  std::vector<Eigen::Vector3d> prev_velocity_, prev_omega_; // U^{n-1}, W^{n-1}
+  std::vector<Eigen::Vector3d> particle_force_;            // F_ib + explicit lubrication, this step
+  std::vector<Eigen::Vector3d> internal_dp_, internal_dl_; // P^n - P^{n-1}, L^n - L^{n-1}
+  particles::PreviousVelocities previous_;                 // U^{n-1}, W^{n-1}
   std::vector<Eigen::Vector3d> internal_p_, internal_l_, prev_internal_p_, prev_internal_l_; // P, L
   bool have_internal_ = false;
   StepReport report_;

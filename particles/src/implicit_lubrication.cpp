@@ -1,0 +1,86 @@
+#include "particles/implicit_lubrication.hpp"
+
+#include "particles/velocity_update.hpp"
+
+#include <stdexcept>
+
+namespace lbmix::particles {
+
+ImplicitLubrication::ImplicitLubrication(const NearContactParams& p, bool pairs)
+    : resistance_(p), pairs_(pairs) {}
+
+void ImplicitLubrication::apply(SphereSet& s, const Box& box, double dt, std::span<Eigen::Vector3d> force) {
+  const std::size_t n = s.size();
+  if (force.size() != n)
+    throw std::invalid_argument("ImplicitLubrication::apply: force needs one entry per sphere");
+  stats_ = {};
+  if (n == 0)
+    return;
+  // Masses as the velocity update computes them (velocity_update.hpp), so that a sphere alone at a
+  // wall gets the same bits as the update it replaced in the coupling.
+  auto mass = [&](std::size_t i) { return s.density[i] * sphere_volume(s.radius[i]); };
+
+  // Walls: partner immobile and at rest. n points from the sphere to the wall, so w = n·(0 - u) and
+  // the new normal component is set directly, u_n' = u_n/(1 + c dt/m).
+  if (resistance_.params().walls) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double a = s.radius[i];
+      for (int ax = 0; ax < 3; ++ax) {
+        if (box.periodic[ax])
+          continue;
+        for (int side = 0; side < 2; ++side) {
+          const double gap =
+              side == 0 ? s.position[i][ax] - a - box.lo[ax] : box.hi[ax] - s.position[i][ax] - a;
+          if (gap > resistance_.range(a, kWall))
+            continue;
+          const double c = resistance_.coefficient(a, kWall, gap);
+          if (c == 0.0)
+            continue;
+          ++stats_.wall_contacts;
+          const double sign = side == 0 ? -1.0 : 1.0; // sign * u[ax]: the speed toward this wall
+          Eigen::Vector3d& u = s.velocity[i];
+          const double un = sign * u[ax];
+          double un_new = un;
+          if (s.mobile[i]) {
+            const double m = mass(i);
+            stats_.max_explicit_number = std::max(stats_.max_explicit_number, c * dt / m);
+            un_new = un / (1.0 + c * dt / m);
+            u[ax] = sign * un_new;
+          }
+          // F = c w' n with w' = -un_new and n = sign e_ax: the force pushes the sphere off the wall.
+          force[i][ax] -= sign * c * un_new;
+        }
+      }
+    }
+  }
+  if (!pairs_ || n < 2)
+    return;
+  ns_.build(s.position, s.radius, box, resistance_.max_range(s.max_radius()));
+  for (const auto& pr : ns_.pairs()) {
+    const std::size_t i = pr.i, j = pr.j;
+    const Eigen::Vector3d r = s.position[j] + NeighbourSearch::shift(pr, box) - s.position[i];
+    const double d = r.norm();
+    if (!(d > 0.0))
+      continue;
+    const double gap = d - (s.radius[i] + s.radius[j]);
+    if (gap > resistance_.range(s.radius[i], s.radius[j]))
+      continue;
+    const double c = resistance_.coefficient(s.radius[i], s.radius[j], gap);
+    if (c == 0.0)
+      continue;
+    ++stats_.pair_contacts;
+    const Eigen::Vector3d nrm = r / d;
+    const double inv_i = s.mobile[i] ? 1.0 / mass(i) : 0.0, inv_j = s.mobile[j] ? 1.0 / mass(j) : 0.0;
+    const double x = c * dt * (inv_i + inv_j);
+    stats_.max_explicit_number = std::max(stats_.max_explicit_number, x);
+    const double w = nrm.dot(s.velocity[j] - s.velocity[i]);
+    const double w_new = w / (1.0 + x);
+    const double impulse = c * dt * w_new; // along n on i, against n on j
+    s.velocity[i] += (impulse * inv_i) * nrm;
+    s.velocity[j] -= (impulse * inv_j) * nrm;
+    force[i] += (c * w_new) * nrm;
+    force[j] -= (c * w_new) * nrm;
+  }
+}
+
+} // namespace lbmix::particles

@@ -1,0 +1,188 @@
+// Backward-Euler lubrication (implicit_lubrication.hpp) and the near-contact resistance models
+// (near_contact.hpp) against closed forms.
+#include "particles/implicit_lubrication.hpp"
+
+#include "particles/lubrication.hpp"
+#include "particles/resistance_functions.hpp"
+#include "particles/velocity_update.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+namespace lp = lbmix::particles;
+using Eigen::Vector3d;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+const lp::Box kBox = lp::Box::walls(Vector3d::Constant(-50.0), Vector3d::Constant(50.0));
+
+lp::NearContactParams paper(double mu) {
+  lp::NearContactParams p;
+  p.model = lp::LubricationModel::Paper;
+  p.viscosity = mu;
+  return p;
+}
+lp::NearContactParams exact(double mu, double delta) {
+  lp::NearContactParams p;
+  p.model = lp::LubricationModel::Exact;
+  p.viscosity = mu;
+  p.delta = delta;
+  return p;
+}
+double mass(const lp::SphereSet& s, std::size_t i) {
+  return s.density[i] * lp::sphere_volume(s.radius[i]);
+}
+} // namespace
+
+TEST(ImplicitLubrication, SphereAtAWallDecaysAsBackwardEuler) {
+  // Radius 4, gap 0.1 above the floor z = -50, falling at 0.01: u_z' = u_z/(1 + c dt/m) with c of
+  // Eq. 4 (s0 = 0.8, s1 = 8e-4); the recorded force c |u_z'| pushes it up. The sideways velocity
+  // is untouched. The gap rebuilt from positions of size 50 carries ~1e-14 relative into c: 1e-12.
+  const double mu = 1.0 / 6.0, a = 4.0, s = 0.1, dt = 1.0;
+  lp::SphereSet set;
+  set.add(Vector3d(0, 0, -50 + a + s), a, 1.16, 0, Vector3d(0.002, 0, -0.01));
+  lp::ImplicitLubrication lub(paper(mu));
+  std::vector<Vector3d> f(1, Vector3d::Zero());
+  lub.apply(set, kBox, dt, f);
+  const double c = 6 * kPi * mu * a * a * (1 / s - 1 / (0.2 * a));
+  const double m = mass(set, 0);
+  EXPECT_NEAR(set.velocity[0].z(), -0.01 / (1 + c * dt / m), 1e-12 * 0.01);
+  EXPECT_EQ(set.velocity[0].x(), 0.002);
+  EXPECT_NEAR(f[0].z(), c * 0.01 / (1 + c * dt / m), 1e-12 * c * 0.01);
+  EXPECT_EQ(lub.stats().wall_contacts, 1u);
+  EXPECT_NEAR(lub.stats().max_explicit_number, c * dt / m, 1e-12 * c * dt / m);
+}
+
+TEST(ImplicitLubrication, NeverReversesTheApproachForAnyCoefficient) {
+  // c dt (1/m_i + 1/m_j) from 1e-4 to 1e8 (viscosity scanned): the relative normal velocity keeps its
+  // sign and only shrinks (w'/w = 1/(1 + x) in (0, 1]); an explicit step, 1 - x, reverses it for x > 1
+  // and amplifies it beyond 2 (the stability bound).
+  for (double mu = 1e-6; mu < 1e6; mu *= 10) {
+    lp::SphereSet set;
+    set.add(Vector3d(0, 0, 0), 4.0, 1.16, 0, Vector3d(0.01, 0.003, 0));
+    set.add(Vector3d(8.01, 0, 0), 4.0, 1.16, 0, Vector3d(-0.01, 0, 0.002));
+    lp::ImplicitLubrication lub(paper(mu));
+    std::vector<Vector3d> f(2, Vector3d::Zero());
+    const double w = (set.velocity[1] - set.velocity[0]).x();
+    lub.apply(set, kBox, 1.0, f);
+    const double w_new = (set.velocity[1] - set.velocity[0]).x();
+    const double x = lub.stats().max_explicit_number;
+    EXPECT_LT(w_new, 0.0) << "mu = " << mu;
+    EXPECT_GE(w_new, w);
+    EXPECT_NEAR(w_new, w / (1 + x), 1e-14);
+    // Explicit: w (1 - x).
+    if (x > 2.0) {
+      EXPECT_GT(std::abs(w * (1 - x)), std::abs(w)) << "explicit would grow at x = " << x;
+    }
+  }
+}
+
+TEST(ImplicitLubrication, PairConservesMomentumAndKeepsTangentialMotion) {
+  // Unequal spheres (radii 3 and 5, densities 2 and 1.2), oblique approach, gap 0.05 along n = (1,1,0)/sqrt2.
+  lp::SphereSet set;
+  const Vector3d n = Vector3d(1, 1, 0).normalized();
+  set.add(Vector3d::Zero(), 3.0, 2.0, 0, Vector3d(0.02, 0.01, -0.003));
+  set.add(8.05 * n, 5.0, 1.2, 0, Vector3d(-0.01, 0.004, 0.002));
+  const Vector3d p0 = mass(set, 0) * set.velocity[0] + mass(set, 1) * set.velocity[1];
+  const Vector3d u0 = set.velocity[0], u1 = set.velocity[1];
+  lp::ImplicitLubrication lub(paper(0.5));
+  std::vector<Vector3d> f(2, Vector3d::Zero());
+  lub.apply(set, kBox, 1.0, f);
+  const Vector3d p1 = mass(set, 0) * set.velocity[0] + mass(set, 1) * set.velocity[1];
+  EXPECT_LT((p1 - p0).norm(), 1e-15 * p0.norm() * 10); // round-off of two updates
+  // Only the normal components change.
+  auto tangential = [&](const Vector3d& v) { return v - v.dot(n) * n; };
+  EXPECT_LT((tangential(set.velocity[0]) - tangential(u0)).norm(), 1e-17);
+  EXPECT_LT((tangential(set.velocity[1]) - tangential(u1)).norm(), 1e-17);
+  // w' = w/(1 + c dt (1/m_i + 1/m_j)), c of Eq. 4 with s0 = 0.2 * 3.
+  const double s = 0.05, astar = 15.0 / 8.0;
+  const double c = 6 * kPi * 0.5 * astar * astar * (1 / s - 1 / 0.6);
+  const double x = c * (1 / mass(set, 0) + 1 / mass(set, 1));
+  const double w = n.dot(u1 - u0), w_new = n.dot(set.velocity[1] - set.velocity[0]);
+  EXPECT_NEAR(w_new, w / (1 + x), 1e-9 * std::abs(w)); // the gap from positions: ~1e-13 relative in c
+  EXPECT_LT((f[0] + f[1]).norm(), 1e-18);              // action = reaction
+  EXPECT_NEAR(f[0].dot(n), c * w_new, 1e-9 * std::abs(c * w_new));
+}
+
+TEST(ImplicitLubrication, ImmobilePartnersKeepTheirVelocityAndRecordTheReaction) {
+  // A free sphere pushed onto a fixed one, and a driven pair: the immobile ones keep their velocity
+  // (1/m = 0) and feel the reaction; with both immobile the force is c w (nothing changes).
+  lp::SphereSet set;
+  set.add(Vector3d(0, 0, 0), 4.0, 1.16, 0, Vector3d(0.01, 0, 0));                               // free
+  set.add(Vector3d(8.02, 0, 0), 4.0, 1.16, 0, Vector3d::Zero(), Vector3d::Zero(), false);       // fixed
+  set.add(Vector3d(0, 20, 0), 4.0, 1.0, 0, Vector3d(0.003, 0, 0), Vector3d::Zero(), false);     // driven
+  set.add(Vector3d(8.04, 20, 0), 4.0, 1.0, 0, Vector3d(-0.003, 0, 0), Vector3d::Zero(), false); // driven
+  lp::ImplicitLubrication lub(paper(1.0 / 6.0));
+  std::vector<Vector3d> f(4, Vector3d::Zero());
+  lub.apply(set, kBox, 1.0, f);
+  EXPECT_EQ(set.velocity[1], Vector3d::Zero());
+  EXPECT_GT(set.velocity[0].x(), 0.0); // slowed, not reversed
+  EXPECT_LT(set.velocity[0].x(), 0.01);
+  EXPECT_EQ(f[0], -f[1]);
+  EXPECT_GT(f[1].x(), 0.0); // pushed away from the free sphere
+  const double c = 6 * kPi / 6.0 * 4.0 * (1 / 0.04 - 1 / 0.8);
+  EXPECT_EQ(set.velocity[2].x(), 0.003);
+  EXPECT_NEAR(f[3].x(), c * 0.006, 1e-9 * c * 0.006);
+  EXPECT_EQ(lub.stats().pair_contacts, 2u);
+}
+
+TEST(ImplicitLubrication, PairsOffOnlyWalls) {
+  lp::SphereSet set;
+  set.add(Vector3d(0, 0, 0), 4.0, 1.16, 0, Vector3d(0.01, 0, 0));
+  set.add(Vector3d(8.02, 0, 0), 4.0, 1.16);
+  lp::ImplicitLubrication lub(paper(1.0), /*pairs=*/false);
+  std::vector<Vector3d> f(2, Vector3d::Zero());
+  lub.apply(set, kBox, 1.0, f);
+  EXPECT_EQ(set.velocity[0].x(), 0.01);
+  EXPECT_EQ(f[0], Vector3d::Zero());
+  std::vector<Vector3d> short_f(1);
+  EXPECT_THROW(lub.apply(set, kBox, 1.0, short_f), std::invalid_argument);
+}
+
+TEST(NearContact, ExactModelAddsWhatTheGridMisses) {
+  // c/(6 pi mu a*) + lambda(sqrt(s^2 + delta^2)) = lambda(s): resolved + correction = exact, for
+  // s from the saturation gap to the range; zero beyond the range (10 delta); saturated below s1.
+  const double mu = 0.1, delta = 0.7, a = 6.0;
+  lp::NearContactResistance r(exact(mu, delta));
+  for (double a2 : {6.0, 7.0, 12.0, lp::kWall}) {
+    const double astar = std::isinf(a2) ? a : a * a2 / (a + a2);
+    for (double s : {0.002, 0.01, 0.05, 0.3, 1.0, 3.0, 6.9}) {
+      const double total = r.coefficient(a, a2, s) / (6 * kPi * mu * astar) +
+                           lp::squeeze_lambda(a, a2, std::sqrt(s * s + delta * delta));
+      const double want = lp::squeeze_lambda(a, a2, s);
+      // The tables interpolate to 1e-6 relative (in lambda, whose value near contact is ~ a*/s).
+      EXPECT_NEAR(total, want, 2e-6 * want) << "a2 = " << a2 << ", s = " << s;
+    }
+    EXPECT_EQ(r.coefficient(a, a2, 7.01), 0.0);
+    const double sat = r.coefficient(a, a2, 6 * 2e-4);
+    EXPECT_EQ(r.coefficient(a, a2, 1e-5), sat);
+    EXPECT_EQ(r.coefficient(a, a2, -1e-3), sat);                     // round-off overlap
+    EXPECT_GT(r.coefficient(a, a2, 0.5), r.coefficient(a, a2, 1.0)); // decreasing with the gap
+  }
+  EXPECT_EQ(r.range(6.0, 7.0), 7.0);
+}
+
+TEST(NearContact, TablesFollowTheSeries) {
+  // SqueezeTable vs the direct series over the table's range, and below 1e-4 a* (the near-contact
+  // form with its constant matched): 1e-6 relative.
+  for (double a2 : {1.0, 2.0, lp::kWall}) {
+    const lp::SqueezeTable t(1.0, a2, 3.0);
+    for (double s = 2e-5; s < 2.5 * t.reduced_radius(); s *= 1.37) {
+      const double want = lp::squeeze_lambda(1.0, a2, s);
+      EXPECT_NEAR(t.lambda(s), want, 1e-6 * want) << "a2 = " << a2 << ", s = " << s;
+    }
+  }
+}
+
+TEST(NearContact, PaperModelIsEquation4) {
+  // The coefficient of the paper model is Eq. 4's scalar at unit n·Δu (lubrication_magnitude).
+  lp::NearContactResistance r(paper(0.003));
+  const double inf = lp::kWall;
+  EXPECT_EQ(r.coefficient(6.0, inf, 0.3), lp::lubrication_magnitude(0.003, inf, 6.0, 0.3, 1.0, 1.2, 1.2e-3));
+  EXPECT_EQ(r.coefficient(6.0, 7.0, 0.3), lp::lubrication_magnitude(0.003, 6.0, 7.0, 0.3, 1.0, 1.2, 1.2e-3));
+  EXPECT_EQ(r.coefficient(6.0, 7.0, 1.21), 0.0);
+  EXPECT_DOUBLE_EQ(r.range(6.0, 7.0), 1.2);
+}
