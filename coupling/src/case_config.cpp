@@ -136,7 +136,22 @@ void read_particles(ConfigReader& r, SuspensionConfig& sc) {
   sc.lubrication_s1_over_a = r.get_double("particles.s1_over_a", def.lubrication_s1_over_a, 0.0, 1.0);
   sc.lubrication_reference_radius = r.get_double(
       "particles.reference_radius", def.lubrication_reference_radius, 0.0, 1e4, "lattice spacings");
-  if (sc.lubrication && !(sc.lubrication_s1_over_a < sc.lubrication_s0_over_a))
+  sc.lubrication_model = r.get_enum(
+      "particles.lubrication_model", std::optional(def.lubrication_model),
+      {{"exact", particles::LubricationModel::Exact}, {"paper", particles::LubricationModel::Paper}});
+  // The unresolved gap is a grid length (near_contact.hpp): up to a few spacings makes sense.
+  sc.lubrication_delta =
+      r.get_double("particles.unresolved_gap", def.lubrication_delta, 0.0, 4.0, "lattice spacings");
+  sc.lubrication_range = r.get_double("particles.correction_range", def.lubrication_range, 0.0, 1e4,
+                                      "lattice spacings (0: 10 unresolved_gap)");
+  if (sc.lubrication && sc.lubrication_model == particles::LubricationModel::Exact &&
+      !(sc.lubrication_s1_over_a > 0.0))
+    r.add_error("particles.s1_over_a",
+                fmt::format("particles.s1_over_a = {}: the exact lubrication model saturates at s1 > 0 "
+                            "(accepted: (0, 1])",
+                            sc.lubrication_s1_over_a));
+  if (sc.lubrication && sc.lubrication_model == particles::LubricationModel::Paper &&
+      !(sc.lubrication_s1_over_a < sc.lubrication_s0_over_a))
     r.add_error(
         "particles.s1_over_a",
         fmt::format("particles.s1_over_a = {} must be below particles.s0_over_a = {} (the lubrication "

@@ -113,20 +113,22 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
   particles::EventConfig ec;
   ec.model = cfg_.collision;
   events_ = std::make_unique<particles::HardSphereEvents>(box_, ec);
-  particles::LubricationParams lp;
-  lp.viscosity = fluid_viscosity(); // mu = rho nu with rho_f = 1
-  lp.s0_over_a = cfg_.lubrication_s0_over_a;
-  lp.s1_over_a = cfg_.lubrication_s1_over_a;
-  lp.reference_radius = cfg_.lubrication_reference_radius;
-  lp.walls = false; // sphere-wall lubrication is integrated implicitly (particles::ImplicitLubrication)
-  lubrication_ = std::make_unique<particles::LubricationForces>(lp);
+  // Lubrication: every contact implicit (particles/implicit_lubrication.hpp). a0 of s0 and s1 is the
+  // reference radius, or the smallest sphere radius (the paper's base radius a0) when it is 0.
   particles::NearContactParams np;
-  np.model = particles::LubricationModel::Paper;
-  np.viscosity = lp.viscosity;
-  np.s0_over_a = lp.s0_over_a;
-  np.s1_over_a = lp.s1_over_a;
-  np.reference_radius = lp.reference_radius;
-  implicit_lubrication_ = std::make_unique<particles::ImplicitLubrication>(np, /*pairs=*/false);
+  np.model = cfg_.lubrication_model;
+  np.viscosity = fluid_viscosity(); // mu = rho nu with rho_f = 1
+  np.s0_over_a = cfg_.lubrication_s0_over_a;
+  np.s1_over_a = cfg_.lubrication_s1_over_a;
+  np.reference_radius =
+      cfg_.lubrication_reference_radius > 0.0 ? cfg_.lubrication_reference_radius : spheres_.min_radius();
+  np.delta = cfg_.lubrication_delta; // dx = 1
+  np.range = cfg_.lubrication_range;
+  try {
+    lubrication_ = std::make_unique<particles::ImplicitLubrication>(np);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
 
   // One marker template per distinct input radius.
   std::map<double, std::int32_t> template_of_radius;
@@ -145,7 +147,6 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
   ib_force_.assign(n, Eigen::Vector3d::Zero());
   ib_torque_.assign(n, Eigen::Vector3d::Zero());
   lub_force_.assign(n, Eigen::Vector3d::Zero());
-  particle_force_.assign(n, Eigen::Vector3d::Zero());
   internal_dp_.assign(n, Eigen::Vector3d::Zero());
   internal_dl_.assign(n, Eigen::Vector3d::Zero());
   previous_.reset(spheres_);
@@ -299,31 +300,26 @@ void Suspension::particles_substep() {
   const std::size_t n = spheres_.size();
   if (n == 0)
     return;
-  // Explicit sphere-sphere lubrication (paper Eq. 4), a force of this step's velocity update.
-  if (cfg_.lubrication)
-    lubrication_->compute(spheres_, box_, lub_force_);
   const double dt = 1.0, rho_f = 1.0;
-  for (std::size_t i = 0; i < n; ++i)
-    particle_force_[i] = ib_force_[i] + lub_force_[i];
-  // Velocity update of the free spheres (particles/velocity_update.hpp); fixed and driven spheres
-  // keep their prescribed velocity.
+  // Velocity update of the free spheres (particles/velocity_update.hpp) with the IB force and torque;
+  // fixed and driven spheres keep their prescribed velocity.
   if (cfg_.integrator == ParticleIntegrator::InternalMomentum) {
     for (std::size_t i = 0; i < n; ++i) {
       internal_dp_[i] = internal_p_[i] - prev_internal_p_[i];
       internal_dl_[i] = internal_l_[i] - prev_internal_l_[i];
     }
-    particles::internal_momentum_update(spheres_, dt, rho_f, cfg_.gravity, particle_force_, ib_torque_,
+    particles::internal_momentum_update(spheres_, dt, rho_f, cfg_.gravity, ib_force_, ib_torque_,
                                         internal_dp_, internal_dl_, previous_);
   } else if (cfg_.integrator == ParticleIntegrator::SplitDerivative) {
-    particles::split_derivative_update(spheres_, dt, rho_f, cfg_.gravity, particle_force_, ib_torque_,
-                                       previous_);
+    particles::split_derivative_update(spheres_, dt, rho_f, cfg_.gravity, ib_force_, ib_torque_, previous_);
   } else {
-    particles::rigid_internal_fluid_update(spheres_, dt, rho_f, cfg_.gravity, particle_force_, ib_torque_,
+    particles::rigid_internal_fluid_update(spheres_, dt, rho_f, cfg_.gravity, ib_force_, ib_torque_,
                                            previous_);
   }
-  // Sphere-wall lubrication, backward Euler after the update (particles/implicit_lubrication.hpp).
+  // Lubrication, backward Euler after the update (the velocity the spheres are about to move with).
+  std::fill(lub_force_.begin(), lub_force_.end(), Eigen::Vector3d::Zero());
   if (cfg_.lubrication)
-    implicit_lubrication_->apply(spheres_, box_, dt, lub_force_);
+    lubrication_->apply(spheres_, box_, dt, lub_force_);
   for (std::size_t i = 0; i < n; ++i)
     if (!spheres_.velocity[i].allFinite() || !spheres_.angular_velocity[i].allFinite())
       throw NumericalError(

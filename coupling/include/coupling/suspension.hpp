@@ -5,10 +5,11 @@
 //   2. ibm        reset the IB part of the force to the body force; interpolate the fluid velocity
 //                 at the markers of every sphere (at its current pose), multi-direct forcing to
 //                 the rigid surface velocity, spread; sum force and torque per sphere
-//   3. particles  explicit sphere-sphere lubrication (paper Eq. 4); velocity update of the free
-//                 spheres (particles/velocity_update.hpp); implicit sphere-wall lubrication
-//                 (particles/implicit_lubrication.hpp); motion with hard-sphere events inside the
-//                 step; new pose of the markers
+//   3. particles  velocity update of the free spheres (particles/velocity_update.hpp);
+//                 lubrication, sphere-wall and sphere-sphere, backward Euler on every contact, after
+//                 the update (particles/implicit_lubrication.hpp; its force is recorded for fixed and
+//                 driven spheres too); motion with hard-sphere events inside the step; new pose of
+//                 the markers
 //
 // Particle velocity update (the physics: particles/velocity_update.hpp). The IB force F_ib contains
 // the rate of change of the momentum of the fluid inside the sphere, which a real solid does not
@@ -31,7 +32,6 @@
 #include "lbm/lattice.hpp"
 #include "particles/hard_sphere_events.hpp"
 #include "particles/implicit_lubrication.hpp"
-#include "particles/lubrication.hpp"
 #include "particles/sphere_set.hpp"
 #include "particles/velocity_update.hpp"
 
@@ -70,9 +70,14 @@ struct SuspensionConfig {
   // particles
   particles::CollisionModel collision{1.0, 0.1}; // the paper: e = 1, mu = 0.1
   bool lubrication = true;
+  // Near-contact model (particles/near_contact.hpp): "paper" (Eq. 4, s0 and s1) or "exact" (the
+  // exact solutions minus what the grid resolves, unresolved gap delta; saturated at s1).
+  particles::LubricationModel lubrication_model = particles::LubricationModel::Paper;
   double lubrication_s0_over_a = 0.2;        // paper: s0 = 0.2 a0
   double lubrication_s1_over_a = 2e-4;       // paper: s1 = 2e-4 a0
-  double lubrication_reference_radius = 0.0; // a0 (0: the smaller radius of each pair)
+  double lubrication_reference_radius = 0.0; // a0 (0: the smallest sphere radius, the paper's a0)
+  double lubrication_delta = 0.74;           // exact model: unresolved gap delta [dx]
+  double lubrication_range = 0.0;            // exact model: range of the correction [dx]; 0: 10 delta
   ParticleIntegrator integrator = ParticleIntegrator::InternalMomentum;
 };
 
@@ -125,8 +130,7 @@ private:
   particles::Box box_;
   particles::SphereSet spheres_;
   std::unique_ptr<particles::HardSphereEvents> events_;
-  std::unique_ptr<particles::LubricationForces> lubrication_;
-  std::unique_ptr<particles::ImplicitLubrication> implicit_lubrication_;
+  std::unique_ptr<particles::ImplicitLubrication> lubrication_;
   ibm::RigidBodies bodies_;
   ibm::MarkerSet markers_;
   ibm::SpreadPlan plan_;
@@ -134,7 +138,6 @@ private:
   std::vector<std::uint8_t> mask_;         // cells whose velocity the IB reads this step
   std::vector<std::array<int, 6>> marked_; // boxes marked in mask_ (lo, hi per axis), for clearing
   std::vector<Eigen::Vector3d> ib_force_, ib_torque_, lub_force_;
-  std::vector<Eigen::Vector3d> particle_force_;            // F_ib + explicit lubrication, this step
   std::vector<Eigen::Vector3d> internal_dp_, internal_dl_; // P^n - P^{n-1}, L^n - L^{n-1}
   particles::PreviousVelocities previous_;                 // U^{n-1}, W^{n-1}
   std::vector<Eigen::Vector3d> internal_p_, internal_l_, prev_internal_p_, prev_internal_l_; // P, L
