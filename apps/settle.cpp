@@ -2,6 +2,7 @@
 #include "coupling/errors.hpp"
 #include "coupling/flat_json.hpp"
 #include "coupling/settling.hpp"
+#include "coupling/suspension.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>
@@ -15,6 +16,7 @@ struct SettleOptions {
   coupling::SettlingConfig cfg;
   std::string collision = "trt";
   std::string kernel = "roma3";
+  std::string lubrication; // empty: the default model
   double input_radius = 0;
   int threads = 0;
   std::string json;
@@ -47,6 +49,10 @@ void register_settle(CLI::App& app, Action& action) {
   c->add_option("--restitution", o.cfg.restitution, "Restitution coefficient e of sphere-wall collisions")
       ->capture_default_str();
   c->add_option("--friction", o.cfg.friction, "Friction coefficient mu")->capture_default_str();
+  c->add_option("--lubrication", o.lubrication,
+                "Near-contact model at the floor: exact (exact solutions minus the resolved part) or paper "
+                "(Eq. 4); default: the case default (particles.lubrication_model)")
+      ->check(CLI::IsMember({"exact", "paper"}));
   c->add_option("--end-time", o.cfg.end_time_s, "Simulated time [s]; 0: the case default")
       ->capture_default_str();
   c->add_option("--threads", o.threads, "OpenMP threads (0: default)")->capture_default_str();
@@ -67,6 +73,9 @@ void register_settle(CLI::App& app, Action& action) {
         o.cfg.input_radius = o.input_radius;
       o.cfg.collision = lbm::collision_from_string(o.collision);
       o.cfg.kernel = ibm::parse_kernel(o.kernel);
+      if (!o.lubrication.empty())
+        o.cfg.lubrication_model = o.lubrication == "paper" ? particles::LubricationModel::Paper
+                                                           : particles::LubricationModel::Exact;
       o.cfg.log = &std::cout;
       const auto r = coupling::run_settling(o.cfg);
       std::vector<std::pair<std::string, double>> figs = {{"u_max_m_s", r.u_max_m_s},
@@ -103,6 +112,8 @@ void register_settle(CLI::App& app, Action& action) {
         j.set("case", r.case_name);
         j.set("collision", o.collision);
         j.set("kernel", o.kernel);
+        const auto model = o.cfg.lubrication_model.value_or(coupling::SuspensionConfig{}.lubrication_model);
+        j.set("lubrication", model == particles::LubricationModel::Paper ? "paper" : "exact");
         for (const auto& [k, v] : figs)
           j.set(k, v);
         j.set("t_s", r.t_s);

@@ -139,11 +139,9 @@ void read_particles(ConfigReader& r, SuspensionConfig& sc) {
   sc.lubrication_model = r.get_enum(
       "particles.lubrication_model", std::optional(def.lubrication_model),
       {{"exact", particles::LubricationModel::Exact}, {"paper", particles::LubricationModel::Paper}});
-  // The unresolved gap is a grid length (near_contact.hpp): up to a few spacings makes sense.
-  sc.lubrication_delta =
-      r.get_double("particles.unresolved_gap", def.lubrication_delta, 0.0, 4.0, "lattice spacings");
-  sc.lubrication_range = r.get_double("particles.correction_range", def.lubrication_range, 0.0, 1e4,
-                                      "lattice spacings (0: 10 unresolved_gap)");
+  // delta = k sqrt(abar dx) (near_contact.hpp): k = 1 is already a gap of several spacings at a = 10.
+  sc.lubrication_delta_coefficient =
+      r.get_double("particles.unresolved_gap_coefficient", def.lubrication_delta_coefficient, 0.0, 1.0, "");
   if (sc.lubrication && sc.lubrication_model == particles::LubricationModel::Exact &&
       !(sc.lubrication_s1_over_a > 0.0))
     r.add_error("particles.s1_over_a",

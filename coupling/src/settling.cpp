@@ -83,6 +83,8 @@ SettlingResult run_settling(const SettlingConfig& cfg) {
   sc.forcing_iterations = cfg.forcing_iterations;
   sc.collision = {cfg.restitution, cfg.friction};
   sc.lubrication = true;
+  if (cfg.lubrication_model)
+    sc.lubrication_model = *cfg.lubrication_model;
   sc.lubrication_reference_radius = r.radius;
   sc.gravity = {0.0, 0.0, -units.acceleration(reference::ten_cate_gravity)};
   SphereInit s;

@@ -122,8 +122,8 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
   np.s1_over_a = cfg_.lubrication_s1_over_a;
   np.reference_radius =
       cfg_.lubrication_reference_radius > 0.0 ? cfg_.lubrication_reference_radius : spheres_.min_radius();
-  np.delta = cfg_.lubrication_delta; // dx = 1
-  np.range = cfg_.lubrication_range;
+  np.delta_coefficient = cfg_.lubrication_delta_coefficient;
+  np.grid_spacing = 1.0; // dx
   try {
     lubrication_ = std::make_unique<particles::ImplicitLubrication>(np);
   } catch (const std::invalid_argument& e) {

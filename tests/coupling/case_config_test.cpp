@@ -75,8 +75,7 @@ s0_over_a = 0.3
 s1_over_a = 1e-3
 reference_radius = 5.0
 lubrication_model = "exact"
-unresolved_gap = 0.5
-correction_range = 6.0
+unresolved_gap_coefficient = 0.25
 integrator = "split_derivative"
 
 [[spheres]]
@@ -146,8 +145,7 @@ TEST(CaseConfig, FullCaseParsesToTheRightSuspensionConfig) {
   EXPECT_EQ(c.suspension.lubrication_s1_over_a, 1e-3);
   EXPECT_EQ(c.suspension.lubrication_reference_radius, 5.0);
   EXPECT_EQ(c.suspension.lubrication_model, lbmix::particles::LubricationModel::Exact);
-  EXPECT_EQ(c.suspension.lubrication_delta, 0.5);
-  EXPECT_EQ(c.suspension.lubrication_range, 6.0);
+  EXPECT_EQ(c.suspension.lubrication_delta_coefficient, 0.25);
   EXPECT_EQ(c.suspension.integrator, ParticleIntegrator::SplitDerivative);
 
   ASSERT_EQ(c.spheres.size(), 3u);
@@ -223,8 +221,7 @@ TEST(CaseConfig, ReferenceFileHasNoUnknownKeyAndEqualsTheDefaults) {
   EXPECT_EQ(ref.suspension.lubrication_s1_over_a, sc.lubrication_s1_over_a);
   EXPECT_EQ(ref.suspension.lubrication_reference_radius, sc.lubrication_reference_radius);
   EXPECT_EQ(ref.suspension.lubrication_model, sc.lubrication_model);
-  EXPECT_EQ(ref.suspension.lubrication_delta, sc.lubrication_delta);
-  EXPECT_EQ(ref.suspension.lubrication_range, sc.lubrication_range);
+  EXPECT_EQ(ref.suspension.lubrication_delta_coefficient, sc.lubrication_delta_coefficient);
   EXPECT_EQ(ref.suspension.integrator, sc.integrator);
   EXPECT_TRUE(ref.spheres.empty());
   EXPECT_FALSE(ref.units.has_value());

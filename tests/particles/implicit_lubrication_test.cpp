@@ -25,11 +25,11 @@ lp::NearContactParams paper(double mu) {
   p.viscosity = mu;
   return p;
 }
-lp::NearContactParams exact(double mu, double delta) {
+lp::NearContactParams exact(double mu, double k) {
   lp::NearContactParams p;
   p.model = lp::LubricationModel::Exact;
   p.viscosity = mu;
-  p.delta = delta;
+  p.delta_coefficient = k;
   return p;
 }
 double mass(const lp::SphereSet& s, std::size_t i) {
@@ -145,24 +145,31 @@ TEST(ImplicitLubrication, PairsOffOnlyWalls) {
 TEST(NearContact, ExactModelAddsWhatTheGridMisses) {
   // c/(6 pi mu a*) + lambda(sqrt(s^2 + delta^2)) = lambda(s): resolved + correction = exact, for
   // s from the saturation gap to the range; zero beyond the range (10 delta); saturated below s1.
-  const double mu = 0.1, delta = 0.7, a = 6.0;
-  lp::NearContactResistance r(exact(mu, delta));
+  // delta = k sqrt(abar dx) with abar = a (wall) or the harmonic mean radius (pair); dx = 1.
+  const double mu = 0.1, k = 0.3, a = 6.0;
+  lp::NearContactResistance r(exact(mu, k));
   for (double a2 : {6.0, 7.0, 12.0, lp::kWall}) {
     const double astar = std::isinf(a2) ? a : a * a2 / (a + a2);
-    for (double s : {0.002, 0.01, 0.05, 0.3, 1.0, 3.0, 6.9}) {
+    const double abar = std::isinf(a2) ? a : 2 * a * a2 / (a + a2);
+    const double delta = k * std::sqrt(abar);
+    EXPECT_DOUBLE_EQ(r.delta(a, a2), delta);
+    EXPECT_DOUBLE_EQ(r.range(a, a2), 10 * delta);
+    for (double s : {0.002, 0.01, 0.05, 0.3, 1.0, 3.0, 0.99 * r.range(a, a2)}) {
       const double total = r.coefficient(a, a2, s) / (6 * kPi * mu * astar) +
                            lp::squeeze_lambda(a, a2, std::sqrt(s * s + delta * delta));
       const double want = lp::squeeze_lambda(a, a2, s);
       // The tables interpolate to 1e-6 relative (in lambda, whose value near contact is ~ a*/s).
       EXPECT_NEAR(total, want, 2e-6 * want) << "a2 = " << a2 << ", s = " << s;
     }
-    EXPECT_EQ(r.coefficient(a, a2, 7.01), 0.0);
+    EXPECT_EQ(r.coefficient(a, a2, 1.01 * r.range(a, a2)), 0.0);
     const double sat = r.coefficient(a, a2, 6 * 2e-4);
     EXPECT_EQ(r.coefficient(a, a2, 1e-5), sat);
     EXPECT_EQ(r.coefficient(a, a2, -1e-3), sat);                     // round-off overlap
     EXPECT_GT(r.coefficient(a, a2, 0.5), r.coefficient(a, a2, 1.0)); // decreasing with the gap
   }
-  EXPECT_EQ(r.range(6.0, 7.0), 7.0);
+  // The neighbour-search range covers every pair up to the largest radius.
+  EXPECT_GE(r.max_range(12.0), r.range(12.0, 12.0));
+  EXPECT_GE(r.max_range(12.0), r.range(12.0, lp::kWall));
 }
 
 TEST(NearContact, TablesFollowTheSeries) {

@@ -8,6 +8,7 @@
 #include "coupling/units.hpp"
 #include "ibm/kernel.hpp"
 #include "lbm/config.hpp"
+#include "particles/near_contact.hpp"
 
 #include <optional>
 #include <ostream>
@@ -31,6 +32,8 @@ struct SettlingConfig {
   int forcing_iterations = 3;
   double restitution = 1.0;
   double friction = 0.1;
+  // Near-contact model at the floor (suspension.hpp): the default of SuspensionConfig unless set.
+  std::optional<particles::LubricationModel> lubrication_model;
   double end_time_s = 0; // 0: the case default
   int samples = 1000;    // about this many points of the time series
   std::ostream* log = nullptr;

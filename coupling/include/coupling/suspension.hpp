@@ -73,11 +73,10 @@ struct SuspensionConfig {
   // Near-contact model (particles/near_contact.hpp): "paper" (Eq. 4, s0 and s1) or "exact" (the
   // exact solutions minus what the grid resolves, unresolved gap delta; saturated at s1).
   particles::LubricationModel lubrication_model = particles::LubricationModel::Paper;
-  double lubrication_s0_over_a = 0.2;        // paper: s0 = 0.2 a0
-  double lubrication_s1_over_a = 2e-4;       // paper: s1 = 2e-4 a0
-  double lubrication_reference_radius = 0.0; // a0 (0: the smallest sphere radius, the paper's a0)
-  double lubrication_delta = 0.74;           // exact model: unresolved gap delta [dx]
-  double lubrication_range = 0.0;            // exact model: range of the correction [dx]; 0: 10 delta
+  double lubrication_s0_over_a = 0.2;          // paper: s0 = 0.2 a0
+  double lubrication_s1_over_a = 2e-4;         // paper: s1 = 2e-4 a0
+  double lubrication_reference_radius = 0.0;   // a0 (0: the smallest sphere radius, the paper's a0)
+  double lubrication_delta_coefficient = 0.30; // exact model: delta = k sqrt(abar dx), abar [dx]
   ParticleIntegrator integrator = ParticleIntegrator::InternalMomentum;
 };
 

@@ -7,9 +7,10 @@
 // coefficient (near_contact.hpp: paper Eq. 4 or the exact-solution correction). Explicitly, one step
 // changes the relative normal velocity w = n·Δu by the factor 1 - c dt (1/m_i + 1/m_j): it reverses
 // the approach once c dt (1/m_i + 1/m_j) > 1 and grows without bound beyond 2, the stability bound.
-// Near saturation c is large (for a = 4 cells, rho_p/rho_f = 1.16, tau = 1, at the paper's
-// s1 = 2e-4 a: c dt/m ~ 0.4 against a wall, ~2 for ten Cate's fluids at a = 8), so the explicit
-// update throws spheres off each other. Backward Euler on the pair,
+// At the saturation gap s1 = 2e-4 a of Eq. 4 two free spheres of the paper's base case (a = 6,
+// nu = 0.003, rho_p/rho_f = 2.5) have 0.37; ten Cate's E4 fluid at a = 8 has 2.3; a sphere of a = 4,
+// rho_p/rho_f = 1.16 at tau = 1 against a fixed one ~50 (and 1 already at s ~ 0.04): an explicit
+// update throws such spheres off each other. Backward Euler on the pair,
 //   w' = w / (1 + c dt (1/m_i + 1/m_j)),   u_i' = u_i + (J/m_i) n,   u_j' = u_j - (J/m_j) n,
 //   J = c dt w'   (the impulse; F = J/dt = c w' the force, on i along n, on j against it),
 // conserves the pair's momentum, only ever slows the relative normal motion (0 < w'/w <= 1 for any

@@ -10,20 +10,22 @@
 // Exact (the default, "exact"): the exact creeping-flow squeeze resistance (resistance_functions.hpp;
 //   Brenner 1961 for walls, the bispherical two-sphere solution for pairs) minus the part the grid
 //   already resolves:
-//     c = 6 pi mu a* [lambda(s~) - lambda(sqrt(s~^2 + delta^2))]   for s < range, 0 beyond,
+//     c = 6 pi mu a* [lambda(s~) - lambda(sqrt(s~^2 + delta^2))]   for s < 10 delta, 0 beyond,
 //   s~ = max(s, s1). The immersed boundary resolves the flow of a gap s as if it were the gap
 //   sqrt(s^2 + delta^2): with one or two nodes across, the diffuse surfaces (kernel width ~3 dx) let
 //   the gap flow leak, so the resolved force saturates at lambda(delta) instead of diverging, while
-//   for s >> delta it is the exact one (a relative deficit delta^2/(2 s^2)). delta is a length on the
-//   grid, not a fraction of the radius (measured: the same in lattice spacings for a = 6 and 8;
-//   validation/near_contact/README.md), which the caller passes as delta_over_dx * dx. With the
-//   correction the total, resolved + lubrication, is lambda(s~): the exact solution down to s1.
-//   It is a generalisation of the lambda(s) - lambda(s_c) form of Nguyen & Ladd (2002, PRE
-//   66:046708) and later resolved-particle codes, whose activation gap s_c leaves the force short just
-//   above s_c (the resolved part is already deficient there) and too large below it (the resolved
-//   part still grows).
-//   range: beyond it the correction (then ~ delta^2/(2 s^2) of lambda) is dropped; default 10 delta
-//   (0.5 %). lambda is evaluated from per-pair tables (SqueezeTable) built from the exact series.
+//   for s >> delta it is the exact one (a relative deficit ~ delta^2/(2 s^2), dropped beyond
+//   10 delta where it is < 0.5 %). With the correction the total, resolved + lubrication, is
+//   lambda(s~): the exact solution down to the saturation gap s1.
+//   The unresolved gap is neither a fixed number of lattice spacings nor a fixed fraction of the
+//   radius: measured (validation/near_contact/README.md) it is 0.74 dx at a = 6 and 0.85 dx at
+//   a = 8, the same for a sphere at a wall and an equal pair, i.e.
+//     delta = k sqrt(abar dx),  abar = a (wall), 2 a_i a_j/(a_i + a_j) (pair: the harmonic mean radius),
+//   with one coefficient k fitted over both resolutions and viscosities (NearContactParams).
+//   It generalises the lambda(s) - lambda(s_c) form of Nguyen & Ladd (2002, PRE 66:046708) and later
+//   resolved-particle codes, whose fixed activation gap s_c leaves the force short just above s_c
+//   (the resolved part is already deficient there) and too large below it (the resolved part still
+//   grows). lambda is evaluated from per-pair tables (SqueezeTable) built from the exact series.
 #include "particles/resistance_functions.hpp"
 
 #include <cstddef>
@@ -43,10 +45,9 @@ struct NearContactParams {
   double s0_over_a = 0.2;
   double s1_over_a = 2e-4;
   double reference_radius = 0.0;
-  // Exact model: the unresolved gap delta and the range of the correction (absolute lengths; range
-  // 0: 10 delta).
-  double delta = 0.0;
-  double range = 0.0;
+  // Exact model: delta = delta_coefficient sqrt(abar grid_spacing) (grid_spacing: dx, absolute).
+  double delta_coefficient = 0.30;
+  double grid_spacing = 1.0;
   bool walls = true; // include the box walls
 };
 
@@ -72,8 +73,10 @@ private:
 class NearContactResistance {
 public:
   explicit NearContactResistance(const NearContactParams& p);
-  // c >= 0 for gap s; 0 beyond the model's range (s0 or range). s may be <= 0 (saturated).
+  // c >= 0 for gap s; 0 beyond the model's range (s0 or 10 delta). s may be <= 0 (saturated).
   double coefficient(double a_i, double a_j, double s);
+  // The exact model's unresolved gap delta for these radii (a_j = kWall for a wall).
+  double delta(double a_i, double a_j) const;
   // The largest gap with c > 0 for these radii.
   double range(double a_i, double a_j) const;
   // The largest range over any pair with radii up to a_max (for the neighbour search).
