@@ -69,3 +69,38 @@ if(TARGET lbmix AND LBMIX_PYTHON)
       CHECK "u_max_rel_error <= 0.03" "min_gap_m >= 0")
   endforeach()
 endif()
+
+# --- near contact (validation/near_contact/README.md) --------------------------------------------
+if(TARGET lbmix AND LBMIX_PYTHON)
+  set(NC ${CMAKE_CURRENT_SOURCE_DIR}/near_contact)
+  # A case = lbmix run, then a Python script turning run.h5 into flat JSON figures, then the check.
+  function(lbmix_near_contact name label case script)
+    cmake_parse_arguments(V "" "" "CHECK" ${ARGN})
+    add_test(NAME ${name}_run COMMAND $<TARGET_FILE:lbmix> run ${NC}/cases/${case} --output ${VAL_OUT}/${name}
+                                      --overwrite --quiet)
+    add_test(NAME ${name}_figures COMMAND ${LBMIX_PYTHON} ${NC}/${script} ${VAL_OUT}/${name} --json
+                                          ${VAL_OUT}/${name}.json)
+    add_test(NAME ${name} COMMAND ${CHECK} ${VAL_OUT}/${name}.json ${V_CHECK})
+    set_tests_properties(${name}_run PROPERTIES LABELS ${label} FIXTURES_SETUP ${name}_run_fx)
+    set_tests_properties(${name}_figures PROPERTIES LABELS ${label} FIXTURES_REQUIRED ${name}_run_fx
+                                                    FIXTURES_SETUP ${name}_fx)
+    set_tests_properties(${name} PROPERTIES LABELS ${label} FIXTURES_REQUIRED ${name}_fx)
+  endfunction()
+  # Pair stability (a = 4, rho_p/rho_f = 1.16, tau = 1), ~1 min together. The issue's bound: the
+  # largest separating speed at most a fifth of the approach speed (the explicit update threw the
+  # spheres apart at several times it; an elastic hard-sphere bounce would give 1). "At rest against
+  # each other": the final gap within the near-contact range (< 0.05 a; measured 1e-6 a resting on
+  # the fixed sphere under gravity, 0.008 a for the launched pair) and the final relative speed
+  # below 1 % of the approach (measured 1e-3 and 2e-7).
+  lbmix_near_contact(near_contact_fall_onto_fixed validation-quick pair_fall_onto_fixed.toml pair_stability.py
+    CHECK "separating_over_approach <= 0.2" "final_gap_over_a <= 0.05" "final_speed_over_approach <= 0.01")
+  lbmix_near_contact(near_contact_launched_pair validation-quick pair_launched.toml pair_stability.py
+    CHECK "separating_over_approach <= 0.2" "final_gap_over_a <= 0.05" "final_speed_over_approach <= 0.01")
+  # Wall approach, coarse (a = 6, tau = 1, Re = 0.36, box 8a x 8a x 12a, ~1 min): resolved +
+  # lubrication against Brenner at s/a = 0.5 ... 0.05, the issue's 5 %. The coarse box adds +1.5 %
+  # at 0.5 a and less below (measured against a 16a x 16a x 24a box), the grid-locking oscillation
+  # of the IB force is +-1 %, the model's fit residual ~2 %: 5 % holds with that margin, while Eq. 4
+  # (+10 % at 0.1 a) and the resolved force alone (-59 % at 0.05 a) fail it.
+  lbmix_near_contact(near_contact_wall_quick validation-quick wall_approach_quick.toml approach.py
+    CHECK "max_dev_recorded_near <= 0.05")
+endif()

@@ -139,9 +139,6 @@ void read_particles(ConfigReader& r, SuspensionConfig& sc) {
   sc.lubrication_model = r.get_enum(
       "particles.lubrication_model", std::optional(def.lubrication_model),
       {{"exact", particles::LubricationModel::Exact}, {"paper", particles::LubricationModel::Paper}});
-  // delta = k sqrt(abar dx) (near_contact.hpp): k = 1 is already a gap of several spacings at a = 10.
-  sc.lubrication_delta_coefficient =
-      r.get_double("particles.unresolved_gap_coefficient", def.lubrication_delta_coefficient, 0.0, 1.0, "");
   if (sc.lubrication && sc.lubrication_model == particles::LubricationModel::Exact &&
       !(sc.lubrication_s1_over_a > 0.0))
     r.add_error("particles.s1_over_a",

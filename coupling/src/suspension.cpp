@@ -122,8 +122,14 @@ Suspension::Suspension(const SuspensionConfig& cfg, const std::vector<SphereInit
   np.s1_over_a = cfg_.lubrication_s1_over_a;
   np.reference_radius =
       cfg_.lubrication_reference_radius > 0.0 ? cfg_.lubrication_reference_radius : spheres_.min_radius();
-  np.delta_coefficient = cfg_.lubrication_delta_coefficient;
-  np.grid_spacing = 1.0; // dx
+  np.delta0 = cfg_.lubrication_exact.delta0;
+  np.delta1 = cfg_.lubrication_exact.delta1;
+  np.eps_wall0 = cfg_.lubrication_exact.eps_wall0;
+  np.eps_wall1 = cfg_.lubrication_exact.eps_wall1;
+  np.eps_pair0 = cfg_.lubrication_exact.eps_pair0;
+  np.eps_pair1 = cfg_.lubrication_exact.eps_pair1;
+  np.grid_spacing = 1.0;                              // dx
+  np.diffusion_length = std::sqrt(fluid_viscosity()); // sqrt(nu dt), dt = 1
   try {
     lubrication_ = std::make_unique<particles::ImplicitLubrication>(np);
   } catch (const std::invalid_argument& e) {

@@ -6,6 +6,16 @@
 
 namespace lbmix::particles {
 
+namespace {
+// A negative coefficient (the exact model where the grid over-resists) must not amplify the relative
+// velocity by more than 1/(1 - kMaxAntiDamping) per step; it is ~1e-3 in practice (c < 0 only at low
+// viscosity, where c dt/m is small), the bound only guards unusual parameters.
+constexpr double kMaxAntiDamping = 0.5;
+double limited(double c, double dt_inv_mass) {
+  return (c < 0.0 && c * dt_inv_mass < -kMaxAntiDamping) ? -kMaxAntiDamping / dt_inv_mass : c;
+}
+} // namespace
+
 ImplicitLubrication::ImplicitLubrication(const NearContactParams& p, bool pairs)
     : resistance_(p), pairs_(pairs) {}
 
@@ -41,14 +51,16 @@ void ImplicitLubrication::apply(SphereSet& s, const Box& box, double dt, std::sp
           Eigen::Vector3d& u = s.velocity[i];
           const double un = sign * u[ax];
           double un_new = un;
+          double cl = c;
           if (s.mobile[i]) {
             const double m = mass(i);
-            stats_.max_explicit_number = std::max(stats_.max_explicit_number, c * dt / m);
-            un_new = un / (1.0 + c * dt / m);
+            cl = limited(c, dt / m);
+            stats_.max_explicit_number = std::max(stats_.max_explicit_number, cl * dt / m);
+            un_new = un / (1.0 + cl * dt / m);
             u[ax] = sign * un_new;
           }
           // F = c w' n with w' = -un_new and n = sign e_ax: the force pushes the sphere off the wall.
-          force[i][ax] -= sign * c * un_new;
+          force[i][ax] -= sign * cl * un_new;
         }
       }
     }
@@ -71,15 +83,16 @@ void ImplicitLubrication::apply(SphereSet& s, const Box& box, double dt, std::sp
     ++stats_.pair_contacts;
     const Eigen::Vector3d nrm = r / d;
     const double inv_i = s.mobile[i] ? 1.0 / mass(i) : 0.0, inv_j = s.mobile[j] ? 1.0 / mass(j) : 0.0;
-    const double x = c * dt * (inv_i + inv_j);
+    const double cl = limited(c, dt * (inv_i + inv_j));
+    const double x = cl * dt * (inv_i + inv_j);
     stats_.max_explicit_number = std::max(stats_.max_explicit_number, x);
     const double w = nrm.dot(s.velocity[j] - s.velocity[i]);
     const double w_new = w / (1.0 + x);
-    const double impulse = c * dt * w_new; // along n on i, against n on j
+    const double impulse = cl * dt * w_new; // along n on i, against n on j
     s.velocity[i] += (impulse * inv_i) * nrm;
     s.velocity[j] -= (impulse * inv_j) * nrm;
-    force[i] += (c * w_new) * nrm;
-    force[j] -= (c * w_new) * nrm;
+    force[i] += (cl * w_new) * nrm;
+    force[j] -= (cl * w_new) * nrm;
   }
 }
 

@@ -15,9 +15,11 @@ namespace {
 // changes f by < 1e-3 xi_0 ~ 1e-7 (against lambda ~ 1e4).
 constexpr double kTableXi0 = 1e-4;
 constexpr double kTableStep = 0.05;
-// Range of the exact model's correction in units of delta: beyond, lambda(s) - lambda(sqrt(s^2 +
-// delta^2)) ~ delta^2/(2 s^2) lambda < 0.5 % of lambda.
+// Range of the exact model's correction, 10 delta + 40 eps: beyond, the leak's share
+// lambda(s) - lambda(sqrt(s^2 + delta^2)) ~ delta^2/(2 s^2) lambda and the excess thickness's
+// ~ eps |dln lambda/ds| lambda (~ eps/(3a) at s ~ a) are below ~0.5 % of lambda.
 constexpr double kRangeOverDelta = 10.0;
+constexpr double kRangeOverEps = 40.0;
 } // namespace
 
 SqueezeTable::SqueezeTable(double a1, double a2, double max_gap_over_astar) : a1_(a1), a2_(a2) {
@@ -66,8 +68,8 @@ NearContactResistance::NearContactResistance(const NearContactParams& p) : p_(p)
     throw std::invalid_argument("NearContactParams: need s1_over_a < s0_over_a");
   if (!(p.reference_radius >= 0.0))
     throw std::invalid_argument("NearContactParams: reference_radius must be >= 0");
-  if (p.model == LubricationModel::Exact && (!(p.delta_coefficient >= 0.0) || !(p.grid_spacing > 0.0)))
-    throw std::invalid_argument("NearContactParams: need delta_coefficient >= 0 and grid_spacing > 0");
+  if (p.model == LubricationModel::Exact && (!(p.grid_spacing > 0.0) || !(p.diffusion_length >= 0.0)))
+    throw std::invalid_argument("NearContactParams: need grid_spacing > 0 and diffusion_length >= 0");
 }
 
 double NearContactResistance::delta(double a_i, double a_j) const {
@@ -75,7 +77,15 @@ double NearContactResistance::delta(double a_i, double a_j) const {
     std::swap(a_i, a_j);
   // The harmonic mean radius 2 a_i a_j/(a_i + a_j) of a pair (a for equal spheres); a for a wall.
   const double abar = std::isinf(a_j) ? a_i : 2.0 * a_i * a_j / (a_i + a_j);
-  return p_.delta_coefficient * std::sqrt(abar * p_.grid_spacing);
+  const double l = p_.diffusion_length / p_.grid_spacing;
+  return std::max(0.0, p_.delta0 + p_.delta1 * l) * std::sqrt(abar * p_.grid_spacing);
+}
+
+double NearContactResistance::eps(double a_i, double a_j) const {
+  const bool wall = std::isinf(a_i) || std::isinf(a_j);
+  const double l = p_.diffusion_length / p_.grid_spacing;
+  const double e = wall ? p_.eps_wall0 + p_.eps_wall1 * l : p_.eps_pair0 + p_.eps_pair1 * l;
+  return std::max(0.0, e) * p_.grid_spacing;
 }
 
 double NearContactResistance::a0(double a_i, double a_j) const {
@@ -83,14 +93,15 @@ double NearContactResistance::a0(double a_i, double a_j) const {
 }
 
 double NearContactResistance::range(double a_i, double a_j) const {
-  return p_.model == LubricationModel::Paper ? p_.s0_over_a * a0(a_i, a_j)
-                                             : kRangeOverDelta * delta(a_i, a_j);
+  return p_.model == LubricationModel::Paper
+             ? p_.s0_over_a * a0(a_i, a_j)
+             : kRangeOverDelta * delta(a_i, a_j) + kRangeOverEps * eps(a_i, a_j);
 }
 
 double NearContactResistance::max_range(double a_max) const {
   return p_.model == LubricationModel::Paper
              ? p_.s0_over_a * (p_.reference_radius > 0.0 ? p_.reference_radius : a_max)
-             : kRangeOverDelta * p_.delta_coefficient * std::sqrt(a_max * p_.grid_spacing);
+             : std::max(range(a_max, a_max), range(a_max, kWall));
 }
 
 const SqueezeTable& NearContactResistance::table(double a_i, double a_j) {
@@ -99,7 +110,8 @@ const SqueezeTable& NearContactResistance::table(double a_i, double a_j) {
   if (it == tables_.end()) {
     const double astar =
         std::isinf(key.second) ? key.first : key.first * key.second / (key.first + key.second);
-    const double d = delta(a_i, a_j), max_gap = std::sqrt(kRangeOverDelta * kRangeOverDelta + 1.0) * d;
+    const double r = range(key.first, key.second), d = delta(key.first, key.second);
+    const double max_gap = std::sqrt(r * r + d * d);
     it = tables_.emplace(key, SqueezeTable(key.first, key.second, 1.05 * max_gap / astar)).first;
   }
   return it->second;
@@ -117,12 +129,13 @@ double NearContactResistance::coefficient(double a_i, double a_j, double s) {
     // The scalar of Eq. 4 at unit n·Δu (the wall as the a_i -> infinity limit: first argument).
     return lubrication_magnitude(p_.viscosity, a_j, a_i, s, 1.0, s0, s1);
   }
-  const double d = delta(a_i, a_j);
-  if (s >= kRangeOverDelta * d || d == 0.0)
+  const double d = delta(a_i, a_j), e = eps(a_i, a_j);
+  if (s >= range(a_i, a_j) || (d == 0.0 && e == 0.0))
     return 0.0;
   const auto& t = table(a_i, a_j);
   const double st = std::max(s, s1);
-  const double resolved = t.lambda(std::sqrt(st * st + d * d));
+  const double open = std::max(st - e, 0.0);
+  const double resolved = t.lambda(std::sqrt(open * open + d * d));
   return 6.0 * std::numbers::pi * p_.viscosity * t.reduced_radius() * (t.lambda(st) - resolved);
 }
 

@@ -75,7 +75,6 @@ s0_over_a = 0.3
 s1_over_a = 1e-3
 reference_radius = 5.0
 lubrication_model = "exact"
-unresolved_gap_coefficient = 0.25
 integrator = "split_derivative"
 
 [[spheres]]
@@ -145,7 +144,6 @@ TEST(CaseConfig, FullCaseParsesToTheRightSuspensionConfig) {
   EXPECT_EQ(c.suspension.lubrication_s1_over_a, 1e-3);
   EXPECT_EQ(c.suspension.lubrication_reference_radius, 5.0);
   EXPECT_EQ(c.suspension.lubrication_model, lbmix::particles::LubricationModel::Exact);
-  EXPECT_EQ(c.suspension.lubrication_delta_coefficient, 0.25);
   EXPECT_EQ(c.suspension.integrator, ParticleIntegrator::SplitDerivative);
 
   ASSERT_EQ(c.spheres.size(), 3u);
@@ -221,7 +219,6 @@ TEST(CaseConfig, ReferenceFileHasNoUnknownKeyAndEqualsTheDefaults) {
   EXPECT_EQ(ref.suspension.lubrication_s1_over_a, sc.lubrication_s1_over_a);
   EXPECT_EQ(ref.suspension.lubrication_reference_radius, sc.lubrication_reference_radius);
   EXPECT_EQ(ref.suspension.lubrication_model, sc.lubrication_model);
-  EXPECT_EQ(ref.suspension.lubrication_delta_coefficient, sc.lubrication_delta_coefficient);
   EXPECT_EQ(ref.suspension.integrator, sc.integrator);
   EXPECT_TRUE(ref.spheres.empty());
   EXPECT_FALSE(ref.units.has_value());
@@ -303,7 +300,8 @@ const BadCase bad_cases[] = {
      "[[spheres]]\nposition = [16, 16, 16]\nradius = 5\nmotion = \"driven\"\nangular_velocity = [0, 0, "
      "0.1]\n",
      "spheres[0]", "surface speed"},
-    {"lubrication_ranges", "[particles]\ns0_over_a = 0.1\ns1_over_a = 0.2\n", "particles.s1_over_a", "below"},
+    {"lubrication_ranges", "[particles]\nlubrication_model = \"paper\"\ns0_over_a = 0.1\ns1_over_a = 0.2\n",
+     "particles.s1_over_a", "below"},
     {"slice_index_outside", "[run]\nslice_axis = \"z\"\nslice_index = 32\n", "run.slice_index = 32",
      "[0, 31]"},
     {"units_incomplete", "[units]\ndx_m = 1e-4\n", "units.dt_s", "missing required key"},

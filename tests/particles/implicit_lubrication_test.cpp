@@ -25,11 +25,12 @@ lp::NearContactParams paper(double mu) {
   p.viscosity = mu;
   return p;
 }
-lp::NearContactParams exact(double mu, double k) {
+// The exact model with its default constants at lattice viscosity nu (dx = dt = 1, rho = 1).
+lp::NearContactParams exact(double nu) {
   lp::NearContactParams p;
   p.model = lp::LubricationModel::Exact;
-  p.viscosity = mu;
-  p.delta_coefficient = k;
+  p.viscosity = nu;
+  p.diffusion_length = std::sqrt(nu);
   return p;
 }
 double mass(const lp::SphereSet& s, std::size_t i) {
@@ -143,33 +144,66 @@ TEST(ImplicitLubrication, PairsOffOnlyWalls) {
 }
 
 TEST(NearContact, ExactModelAddsWhatTheGridMisses) {
-  // c/(6 pi mu a*) + lambda(sqrt(s^2 + delta^2)) = lambda(s): resolved + correction = exact, for
-  // s from the saturation gap to the range; zero beyond the range (10 delta); saturated below s1.
-  // delta = k sqrt(abar dx) with abar = a (wall) or the harmonic mean radius (pair); dx = 1.
-  const double mu = 0.1, k = 0.3, a = 6.0;
-  lp::NearContactResistance r(exact(mu, k));
-  for (double a2 : {6.0, 7.0, 12.0, lp::kWall}) {
-    const double astar = std::isinf(a2) ? a : a * a2 / (a + a2);
-    const double abar = std::isinf(a2) ? a : 2 * a * a2 / (a + a2);
-    const double delta = k * std::sqrt(abar);
-    EXPECT_DOUBLE_EQ(r.delta(a, a2), delta);
-    EXPECT_DOUBLE_EQ(r.range(a, a2), 10 * delta);
-    for (double s : {0.002, 0.01, 0.05, 0.3, 1.0, 3.0, 0.99 * r.range(a, a2)}) {
-      const double total = r.coefficient(a, a2, s) / (6 * kPi * mu * astar) +
-                           lp::squeeze_lambda(a, a2, std::sqrt(s * s + delta * delta));
-      const double want = lp::squeeze_lambda(a, a2, s);
-      // The tables interpolate to 1e-6 relative (in lambda, whose value near contact is ~ a*/s).
-      EXPECT_NEAR(total, want, 2e-6 * want) << "a2 = " << a2 << ", s = " << s;
+  // c/(6 pi mu a*) + lambda(s_eff) = lambda(s): resolved + correction = exact, with
+  // s_eff = sqrt(max(s - eps, 0)^2 + delta^2), delta = sqrt(abar)(d0 + d1 l), eps = e0 + e1 l,
+  // l = sqrt(nu) (dx = dt = 1), for s from the saturation gap to the range; zero beyond the range
+  // (10 delta + 40 eps); saturated below s1. At tau = 1 and at the base case's nu = 0.003.
+  const double a = 6.0;
+  for (double nu : {1.0 / 6.0, 0.003}) {
+    const lp::NearContactParams p = exact(nu);
+    lp::NearContactResistance r(p);
+    const double l = std::sqrt(nu);
+    for (double a2 : {6.0, 7.0, 12.0, lp::kWall}) {
+      const bool wall = std::isinf(a2);
+      const double astar = wall ? a : a * a2 / (a + a2);
+      const double abar = wall ? a : 2 * a * a2 / (a + a2);
+      const double delta = std::sqrt(abar) * (p.delta0 + p.delta1 * l);
+      const double eps = wall ? p.eps_wall0 + p.eps_wall1 * l : p.eps_pair0 + p.eps_pair1 * l;
+      EXPECT_DOUBLE_EQ(r.delta(a, a2), delta);
+      EXPECT_DOUBLE_EQ(r.eps(a, a2), eps);
+      EXPECT_DOUBLE_EQ(r.range(a, a2), 10 * delta + 40 * eps);
+      for (double s : {0.002, 0.01, 0.05, 0.3, 1.0, 3.0, 0.99 * r.range(a, a2)}) {
+        const double open = std::max(s - eps, 0.0);
+        const double total = r.coefficient(a, a2, s) / (6 * kPi * nu * astar) +
+                             lp::squeeze_lambda(a, a2, std::sqrt(open * open + delta * delta));
+        const double want = lp::squeeze_lambda(a, a2, s);
+        // The tables interpolate to 1e-6 relative (in lambda, whose value near contact is ~ a*/s).
+        EXPECT_NEAR(total, want, 2e-6 * want) << "nu = " << nu << ", a2 = " << a2 << ", s = " << s;
+      }
+      EXPECT_EQ(r.coefficient(a, a2, 1.01 * r.range(a, a2)), 0.0);
+      const double sat = r.coefficient(a, a2, 6 * 2e-4);
+      EXPECT_EQ(r.coefficient(a, a2, 1e-5), sat);
+      EXPECT_EQ(r.coefficient(a, a2, -1e-3), sat); // round-off overlap
+      EXPECT_GT(sat, 0.0);                         // the leak: the grid force saturates, the exact diverges
     }
-    EXPECT_EQ(r.coefficient(a, a2, 1.01 * r.range(a, a2)), 0.0);
-    const double sat = r.coefficient(a, a2, 6 * 2e-4);
-    EXPECT_EQ(r.coefficient(a, a2, 1e-5), sat);
-    EXPECT_EQ(r.coefficient(a, a2, -1e-3), sat);                     // round-off overlap
-    EXPECT_GT(r.coefficient(a, a2, 0.5), r.coefficient(a, a2, 1.0)); // decreasing with the gap
+    // The neighbour-search range covers every pair up to the largest radius.
+    EXPECT_GE(r.max_range(12.0), r.range(12.0, 12.0));
+    EXPECT_GE(r.max_range(12.0), r.range(12.0, lp::kWall));
   }
-  // The neighbour-search range covers every pair up to the largest radius.
-  EXPECT_GE(r.max_range(12.0), r.range(12.0, 12.0));
-  EXPECT_GE(r.max_range(12.0), r.range(12.0, lp::kWall));
+  // At nu = 0.003 two spheres a few spacings apart are over-resisted by the grid (eps > delta): the
+  // correction is negative there, positive near contact.
+  lp::NearContactResistance low(exact(0.003));
+  EXPECT_LT(low.coefficient(6.0, 6.0, 1.0), 0.0);
+  EXPECT_GT(low.coefficient(6.0, 6.0, 0.05), 0.0);
+}
+
+TEST(ImplicitLubrication, NegativeCoefficientIsLimited) {
+  // A negative c (the grid over-resists) may at most double the relative normal velocity per step:
+  // c dt (1/m_i + 1/m_j) is limited to -1/2. With the default constants at nu = 0.003 it is ~ -1e-3.
+  lp::NearContactParams p = exact(0.003);
+  p.viscosity = 1e4; // an unphysical viscosity, to reach the limit
+  lp::SphereSet set;
+  set.add(Vector3d(0, 0, 0), 6.0, 1.0, 0, Vector3d(0.001, 0, 0));
+  set.add(Vector3d(13.0, 0, 0), 6.0, 1.0, 0, Vector3d(-0.001, 0, 0)); // gap 1.0
+  lp::ImplicitLubrication lub(p);
+  std::vector<Vector3d> f(2, Vector3d::Zero());
+  lub.apply(set, kBox, 1.0, f);
+  EXPECT_NEAR((set.velocity[1] - set.velocity[0]).x(), -0.004, 1e-15);
+  lp::SphereSet base = set;
+  base.velocity = {Vector3d(0.001, 0, 0), Vector3d(-0.001, 0, 0)};
+  lp::ImplicitLubrication real(exact(0.003));
+  real.apply(base, kBox, 1.0, f);
+  EXPECT_LT(std::abs(real.stats().max_explicit_number), 1e-2);
 }
 
 TEST(NearContact, TablesFollowTheSeries) {

@@ -3,8 +3,9 @@
 the exact creeping-flow solutions, before and after a near-contact correction.
 
 Usage:
-  approach.py RUN_DIR [RUN_DIR ...] [--box-correction SMALL_RUN BIG_RUN] [--delta D] [--csv FILE]
-              [--json FILE] [--label TEXT]
+  approach.py RUN [RUN ...] [--box-correction SMALL BIG] [--k K] [--csv FILE] [--json FILE] [--label TEXT]
+  approach.py --extract RUN_DIR DATA.csv     (the force-gap series of a run, as a small CSV)
+RUN: an lbmix run output folder, or a CSV written by --extract (data/ holds those of the README).
 
 A run with one sphere is a wall approach (floor z = -1/2), with two an equal pair approaching along z
 (make_case.py writes both). lambda = F/(6 pi mu a U) with U the speed of each sphere, a its
@@ -15,8 +16,9 @@ Columns, at the target gaps s/a = 2 ... 0.03:
   resolved   the IB force alone (what the grid gives: "before", no lubrication)
   recorded   the IB force plus the lubrication force the run recorded (its configured model)
   paper      the IB force plus Eq. 4 (s0 = 0.2 a, s1 = 2e-4 a), computed here
-  exact      the IB force plus the exact-solution correction with unresolved gap delta, computed here
-             (resolved + 6 pi mu a* [lambda(s) - lambda(sqrt(s^2 + delta^2))]).
+  exact      the IB force plus the exact-solution correction, computed here: resolved +
+             6 pi mu a* [lambda(s) - lambda(sqrt(max(s - eps, 0)^2 + delta^2))] with the constants
+             of particles/near_contact.hpp (DEFAULT below).
 Averaging: the IB force of a sphere moving across the grid oscillates by ~1 % with the period of one
 lattice spacing of travel; each value is the mean over +-1/2 spacing of travel where the gap exceeds
 2 spacings, and over +-s/4 below (the force changes too fast there for a longer window).
@@ -46,12 +48,26 @@ def exact_lambda(geometry, s_over_a):
     return brenner_free_surface(1.0 + 0.5 * s_over_a)[0]
 
 
+_TABLES = {}
+
+
 def squeeze(geometry, s, a):
-    """lambda of the squeeze mode at absolute gap s (equal spheres: the free-surface series)."""
-    return exact_lambda(geometry, s / a)
+    """lambda of the squeeze mode at absolute gap s (equal spheres: the free-surface series), from a
+    table of the smooth remainder lambda - 1/x in x = ln(s/a*) (cubic accuracy ~1e-7, for the fits)."""
+    if geometry not in _TABLES:
+        xs = np.linspace(math.log(1e-5), math.log(20.0), 3001)
+        astar = 1.0 if geometry == "wall" else 0.5
+        f = [exact_lambda(geometry, math.exp(x) * astar) - 1.0 / math.exp(x) for x in xs]
+        _TABLES[geometry] = (xs, np.array(f), astar)
+    xs, f, astar = _TABLES[geometry]
+    xi = max(s / a / astar, 1e-5)
+    return float(np.interp(math.log(xi), xs, f)) + 1.0 / xi
 
 
-def load(run_dir):
+def load(path):
+    if path.endswith(".csv"):
+        return load_csv(path)
+    run_dir = path
     with h5py.File(os.path.join(run_dir, "run.h5"), "r") as f:
         config = f.attrs["config"]
         config = config.decode() if isinstance(config, bytes) else str(config)
@@ -62,6 +78,7 @@ def load(run_dir):
         first = sorted(f["/spheres"].keys(), key=int)[0]
         radius = float(f[f"/spheres/{first}/radius"][0])
     tau = float(re.search(r"^tau\s*=\s*([0-9.eE+-]+)", config, re.M).group(1))
+    size = re.search(r"^size\s*=\s*\[([^]]*)\]", config, re.M).group(1)
     c = {k: i for i, k in enumerate(cols)}
     nu = (tau - 0.5) / 3.0
     s0 = series[0]
@@ -88,10 +105,44 @@ def load(run_dir):
         "tau": tau,
         "U": U,
         "Re": 2 * radius * U / nu,
+        "box": "x".join(x.strip().split(".")[0] for x in size.split(",")),
+        "step": s0[ok, c["step"]],
         "gap": gap[ok],
         "resolved": f_ib[ok] / norm,
         "recorded": (f_ib[ok] + f_lub[ok]) / norm,
     }
+
+
+def load_csv(path):
+    meta = {}
+    rows = []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("# meta "):
+                k, v = line[7:].strip().split("=", 1)
+                meta[k] = v
+            elif line.startswith("#") or line.startswith("step"):
+                continue
+            else:
+                rows.append([float(x) for x in line.split(",")])
+    d = np.array(rows)
+    run = {k: (meta[k] if k in ("geometry", "box") else float(meta[k])) for k in meta}
+    run.update({"step": d[:, 0], "gap": d[:, 1], "resolved": d[:, 2], "recorded": d[:, 3]})
+    return run
+
+
+def extract(run_dir, out):
+    run = load(run_dir)
+    with open(out, "w") as f:
+        f.write(f"# Force against gap of driven spheres, extracted from {os.path.basename(os.path.normpath(run_dir))}/run.h5\n")
+        f.write("# by validation/near_contact/approach.py --extract. lambda = F/(6 pi mu a U); gap_dx the surface gap\n")
+        f.write("# (to the floor z = -1/2, or between the spheres); resolved: IB force; recorded: IB + lubrication of\n")
+        f.write("# the run's model.\n")
+        for k in ("geometry", "a", "tau", "nu", "U", "Re", "box"):
+            f.write(f"# meta {k}={run[k]}\n")
+        f.write("step,gap_dx,lambda_resolved,lambda_recorded\n")
+        for i in range(len(run["gap"])):
+            f.write(f"{int(run['step'][i])},{run['gap'][i]:.8g},{run['resolved'][i]:.8g},{run['recorded'][i]:.8g}\n")
 
 
 def at_gap(run, s_over_a, key):
@@ -106,7 +157,22 @@ def at_gap(run, s_over_a, key):
     return float(p[1])
 
 
-def correction(run, s, model, delta=None):
+# The exact model's constants (particles/near_contact.hpp; fitted by figures.py):
+# delta = sqrt(a dx) (d0 + d1 l), eps = (e0 + e1 l) dx, l = sqrt(nu dt)/dx; eps separate for walls and pairs.
+DEFAULT = {"d0": 0.038, "d1": 0.687, "ew0": 0.048, "ew1": 0.013, "ep0": 0.302, "ep1": -0.637}
+
+
+def delta_eps(run, p):
+    l = math.sqrt(run["nu"])
+    delta = max(0.0, p["d0"] + p["d1"] * l) * math.sqrt(run["a"])  # abar = a (equal radii, or a wall)
+    if run["geometry"] == "wall":
+        eps = max(0.0, p["ew0"] + p["ew1"] * l)
+    else:
+        eps = max(0.0, p["ep0"] + p["ep1"] * l)
+    return delta, eps
+
+
+def correction(run, s, model, p=None):
     """Lubrication force over 6 pi mu a U for the model at gap s (absolute)."""
     a = run["a"]
     astar = a if run["geometry"] == "wall" else 0.5 * a
@@ -116,15 +182,17 @@ def correction(run, s, model, delta=None):
         if s > s0:
             return 0.0
         return astar * astar * (1 / max(s, s1) - 1 / s0) * w_over_u / a
-    st = max(s, 2e-4 * a)
-    if s >= 10 * delta:
+    delta, eps = delta_eps(run, p or DEFAULT)
+    if s >= 10 * delta + 40 * eps:
         return 0.0
-    dl = squeeze(run["geometry"], st, a) - squeeze(run["geometry"], math.sqrt(st * st + delta * delta), a)
+    st = max(s, 2e-4 * a)
+    op = max(st - eps, 0.0)
+    dl = squeeze(run["geometry"], st, a) - squeeze(run["geometry"], math.sqrt(op * op + delta * delta), a)
     # c = 6 pi mu a* dl; F = c w; lambda units: a* dl w/(a U); for both geometries a* w/(a U) = 1.
     return astar * dl * w_over_u / a
 
 
-def table(run, delta, box=None):
+def table(run, p, box=None):
     rows = []
     for g in GAPS:
         s = g * run["a"]
@@ -145,7 +213,7 @@ def table(run, delta, box=None):
                 "resolved": res_c / ex,
                 "recorded": (rec - d_box) / ex,
                 "paper": (res_c + correction(run, s, "paper")) / ex,
-                "exact": (res_c + correction(run, s, "exact", delta)) / ex,
+                "exact": (res_c + correction(run, s, "exact", p)) / ex,
             }
         )
     return rows
@@ -153,18 +221,23 @@ def table(run, delta, box=None):
 
 def main():
     p = argparse.ArgumentParser()
-    p.add_argument("runs", nargs="+")
+    p.add_argument("runs", nargs="*")
+    p.add_argument("--extract", nargs=2, metavar=("RUN_DIR", "CSV"))
     p.add_argument("--box-correction", nargs=2, metavar=("SMALL", "BIG"))
-    p.add_argument("--delta", type=float, default=0.74)
+    p.add_argument("--params", help="exact-model constants d0,d1,ew0,ew1,ep0,ep1 (default: DEFAULT)")
     p.add_argument("--csv")
     p.add_argument("--json")
     p.add_argument("--label", default="")
     o = p.parse_args()
+    if o.extract:
+        extract(*o.extract)
+        return
     box = [load(d) for d in o.box_correction] if o.box_correction else None
     out = {}
     for d in o.runs:
         run = load(d)
-        rows = table(run, o.delta, box)
+        prm = dict(zip(DEFAULT, map(float, o.params.split(",")))) if o.params else DEFAULT
+        rows = table(run, prm, box)
         print(f"# {d}: {run['geometry']}, a = {run['a']}, tau = {run['tau']:.6g}, Re = {run['Re']:.3g}"
               + (", box-corrected" if box else ""))
         print(f"{'s/a':>6} {'s/dx':>6} {'exact':>8} {'box':>7} {'resolved':>9} {'recorded':>9} {'paper':>7} {'exact(d)':>8}")
@@ -185,10 +258,15 @@ def main():
                             f"{r['gap_dx']:.4g},{r['lambda_exact']:.6g},{r['box_correction']:.5g},{r['resolved']:.5f},"
                             f"{r['recorded']:.5f},{r['paper']:.5f},{r['exact']:.5f}\n")
     if o.json:
+        # Worst |ratio - 1| over all runs given: over 2a..0.05a ("_all") and over the near-contact
+        # range 0.5a..0.05a ("_near", where the correction acts and a coarse box matters least).
         flat = {}
-        for d, v in out.items():
-            for k, x in v["max_dev"].items():
-                flat[f"max_dev_{k}"] = max(flat.get(f"max_dev_{k}", 0.0), x)
+        for v in out.values():
+            for k in ("resolved", "recorded", "paper", "exact"):
+                for tag, lim in (("all", 2.0), ("near", 0.5)):
+                    vals = [abs(r[k] - 1) for r in v["rows"] if r["gap_over_a"] <= lim and not math.isnan(r[k])]
+                    key = f"max_dev_{k}_{tag}"
+                    flat[key] = max([flat.get(key, 0.0)] + vals)
         with open(o.json, "w") as f:
             json.dump(flat, f, indent=1)
 

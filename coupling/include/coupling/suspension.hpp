@@ -72,11 +72,13 @@ struct SuspensionConfig {
   bool lubrication = true;
   // Near-contact model (particles/near_contact.hpp): "paper" (Eq. 4, s0 and s1) or "exact" (the
   // exact solutions minus what the grid resolves, unresolved gap delta; saturated at s1).
-  particles::LubricationModel lubrication_model = particles::LubricationModel::Paper;
-  double lubrication_s0_over_a = 0.2;          // paper: s0 = 0.2 a0
-  double lubrication_s1_over_a = 2e-4;         // paper: s1 = 2e-4 a0
-  double lubrication_reference_radius = 0.0;   // a0 (0: the smallest sphere radius, the paper's a0)
-  double lubrication_delta_coefficient = 0.30; // exact model: delta = k sqrt(abar dx), abar [dx]
+  particles::LubricationModel lubrication_model = particles::LubricationModel::Exact;
+  double lubrication_s0_over_a = 0.2;        // paper: s0 = 0.2 a0
+  double lubrication_s1_over_a = 2e-4;       // paper: s1 = 2e-4 a0
+  double lubrication_reference_radius = 0.0; // a0 (0: the smallest sphere radius, the paper's a0)
+  // exact model: its constants (leak delta, excess thickness eps against sqrt(nu dt)); the defaults
+  // are the fit of validation/near_contact/fit.txt
+  particles::NearContactParams lubrication_exact = {};
   ParticleIntegrator integrator = ParticleIntegrator::InternalMomentum;
 };
 

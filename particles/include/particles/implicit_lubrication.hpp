@@ -14,7 +14,10 @@
 //   w' = w / (1 + c dt (1/m_i + 1/m_j)),   u_i' = u_i + (J/m_i) n,   u_j' = u_j - (J/m_j) n,
 //   J = c dt w'   (the impulse; F = J/dt = c w' the force, on i along n, on j against it),
 // conserves the pair's momentum, only ever slows the relative normal motion (0 < w'/w <= 1 for any
-// c >= 0: no sign reversal, no growth) and tends to the explicit update as c dt/m -> 0.
+// c >= 0: no sign reversal, no growth) and tends to the explicit update as c dt/m -> 0. The exact
+// model's coefficient is negative where the grid over-resists (near_contact.hpp); then
+// 1 < w'/w <= 2: c is limited so that c dt (1/m_i + 1/m_j) >= -1/2 (in practice ~ -1e-3: c < 0
+// only occurs at low viscosity, where c dt/m is small; the resolved force it offsets damps more).
 // Immobile spheres (fixed or driven) and walls have 1/m = 0: they keep their velocity, and the force
 // they feel (the reaction) is recorded all the same. With both partners immobile, w' = w and the
 // force is the plain c w (a driven sphere approaching a wall).

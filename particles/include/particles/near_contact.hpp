@@ -10,18 +10,26 @@
 // Exact (the default, "exact"): the exact creeping-flow squeeze resistance (resistance_functions.hpp;
 //   Brenner 1961 for walls, the bispherical two-sphere solution for pairs) minus the part the grid
 //   already resolves:
-//     c = 6 pi mu a* [lambda(s~) - lambda(sqrt(s~^2 + delta^2))]   for s < 10 delta, 0 beyond,
-//   s~ = max(s, s1). The immersed boundary resolves the flow of a gap s as if it were the gap
-//   sqrt(s^2 + delta^2): with one or two nodes across, the diffuse surfaces (kernel width ~3 dx) let
-//   the gap flow leak, so the resolved force saturates at lambda(delta) instead of diverging, while
-//   for s >> delta it is the exact one (a relative deficit ~ delta^2/(2 s^2), dropped beyond
-//   10 delta where it is < 0.5 %). With the correction the total, resolved + lubrication, is
+//     c = 6 pi mu a* [lambda(s~) - lambda(s_eff(s~))],   s_eff = sqrt(max(s - eps, 0)^2 + delta^2),
+//   s~ = max(s, s1), for s below the range 10 delta + 40 eps (where the correction has fallen below
+//   ~0.5 % of lambda), 0 beyond. The immersed boundary resolves the flow of a gap s as if it were the
+//   gap s_eff: two effects of its diffuse surfaces (kernel width ~3 dx, markers inside the
+//   hydrodynamic radius by the calibrated offset a - a_g):
+//   - delta, the leak: with one or two nodes across, the gap flow passes through the diffuse
+//     surfaces, so the resolved force saturates at lambda(delta) instead of diverging;
+//   - eps, the excess thickness: in a gap a few spacings wide the forced layer reaches further than
+//     the far-field hydrodynamic radius says, the gap is narrower than its nominal width and the
+//     resolved force exceeds the exact one (two diffuse layers, sphere pairs, at low viscosity: up to
+//     +50 % at s = 0.05 a for a = 6, nu = 0.003).
+//   Both depend on the viscosity, through the distance momentum diffuses in one step,
+//   l = sqrt(nu dt) (measured at tau = 1, 0.6, 0.55, 0.509; validation/near_contact/README.md), and
+//   delta on the radius (0.74 dx at a = 6, 0.85 dx at a = 8, tau = 1):
+//     delta = sqrt(abar dx) (delta0 + delta1 l/dx),   eps = (eps0 + eps1 l/dx) dx,
+//   abar = a (wall) or the harmonic mean radius 2 a_i a_j/(a_i + a_j) (pair), eps0, eps1 separate
+//   for sphere-wall (one diffuse surface) and sphere-sphere (two) contacts. The correction is
+//   negative where eps dominates (the grid over-resists); the implicit update keeps it stable
+//   (implicit_lubrication.hpp). With the correction the total, resolved + lubrication, is
 //   lambda(s~): the exact solution down to the saturation gap s1.
-//   The unresolved gap is neither a fixed number of lattice spacings nor a fixed fraction of the
-//   radius: measured (validation/near_contact/README.md) it is 0.74 dx at a = 6 and 0.85 dx at
-//   a = 8, the same for a sphere at a wall and an equal pair, i.e.
-//     delta = k sqrt(abar dx),  abar = a (wall), 2 a_i a_j/(a_i + a_j) (pair: the harmonic mean radius),
-//   with one coefficient k fitted over both resolutions and viscosities (NearContactParams).
 //   It generalises the lambda(s) - lambda(s_c) form of Nguyen & Ladd (2002, PRE 66:046708) and later
 //   resolved-particle codes, whose fixed activation gap s_c leaves the force short just above s_c
 //   (the resolved part is already deficient there) and too large below it (the resolved part still
@@ -45,10 +53,14 @@ struct NearContactParams {
   double s0_over_a = 0.2;
   double s1_over_a = 2e-4;
   double reference_radius = 0.0;
-  // Exact model: delta = delta_coefficient sqrt(abar grid_spacing) (grid_spacing: dx, absolute).
-  double delta_coefficient = 0.30;
+  // Exact model (see above; lengths absolute: grid_spacing dx, diffusion_length l = sqrt(nu dt)).
   double grid_spacing = 1.0;
-  bool walls = true; // include the box walls
+  double diffusion_length = 0.0;
+  // The constants fitted over a = 6, 8 and tau = 1, 0.6, 0.55, 0.509 (validation/near_contact/fit.txt):
+  double delta0 = 0.038, delta1 = 0.687;        // delta = sqrt(abar dx) (delta0 + delta1 l/dx)
+  double eps_wall0 = 0.048, eps_wall1 = 0.013;  // sphere-wall eps = (eps_wall0 + eps_wall1 l/dx) dx
+  double eps_pair0 = 0.302, eps_pair1 = -0.637; // sphere-sphere eps
+  bool walls = true;                            // include the box walls
 };
 
 // lambda(s) = c/(6 pi mu a*) of the exact squeeze mode of one pair of radii (a2 = kWall for a
@@ -75,8 +87,9 @@ public:
   explicit NearContactResistance(const NearContactParams& p);
   // c >= 0 for gap s; 0 beyond the model's range (s0 or 10 delta). s may be <= 0 (saturated).
   double coefficient(double a_i, double a_j, double s);
-  // The exact model's unresolved gap delta for these radii (a_j = kWall for a wall).
+  // The exact model's leak delta and excess thickness eps for these radii (a_j = kWall: a wall).
   double delta(double a_i, double a_j) const;
+  double eps(double a_i, double a_j) const;
   // The largest gap with c > 0 for these radii.
   double range(double a_i, double a_j) const;
   // The largest range over any pair with radii up to a_max (for the neighbour search).
