@@ -194,6 +194,23 @@ def main():
                         f"{r['exact']:.6g},{r['box']:.5f},{r['res'] / r['exact']:.4f},{total(st, r, 'paper') / r['exact']:.4f},"
                         f"{total(st, r, 'exact', code) / r['exact']:.4f}\n")
 
+    # Markdown tables (README.md): lambda/lambda_exact per set, before and after.
+    with open(os.path.join(o.out, "tables.md"), "w") as f:
+        f.write("<!-- written by figures.py -->\n")
+        hdr = "| s/a | " + " | ".join(f"{g:g}" for g in GAPS) + " |\n|---|" + "---|" * len(GAPS) + "\n"
+        for st in sets:
+            run = st["run"]
+            f.write(f"\n**{st['label']}**{' (held out of the fit)' if st['label'] in HELD_OUT else ''}: "
+                    f"Re = {run['Re']:.2g}, data `{st['name']}`; worst |ratio - 1|: resolved "
+                    f"{max_dev(st, 'resolved'):.3f}, Eq. 4 {max_dev(st, 'paper'):.3f}, exact model "
+                    f"{max_dev(st, 'exact', code):.3f}\n\n")
+            f.write(hdr)
+            f.write("| lambda_exact | " + " | ".join(f"{r['exact']:.3g}" for r in st["rows"]) + " |\n")
+            for name, model in (("resolved (before)", "resolved"), ("+ Eq. 4 (paper)", "paper"),
+                                ("+ exact model (after)", "exact")):
+                f.write(f"| {name} | " + " | ".join(f"{total(st, r, model, code) / r['exact']:.3f}" for r in st["rows"])
+                        + " |\n")
+
     import matplotlib
 
     matplotlib.use("Agg")
@@ -229,23 +246,34 @@ def main():
         fig.savefig(os.path.join(o.out, f"near_contact_lambda_{geom}.png"), dpi=120)
         plt.close(fig)
 
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.4), sharey=True)
-    for a_, geom in zip(ax, ("wall", "pair")):
-        for st in sets:
-            if st["run"]["geometry"] != geom:
-                continue
-            key = st["label"].split(" ", 1)[1]
-            xs = [r["g"] for r in st["rows"]]
-            a_.semilogx(xs, [r["res"] / r["exact"] for r in st["rows"]], ":", marker="o", mfc="none", color=colours[key])
-            a_.semilogx(xs, [total(st, r, "paper") / r["exact"] for r in st["rows"]], "--", marker="x", color=colours[key])
-            a_.semilogx(xs, [total(st, r, "exact", code) / r["exact"] for r in st["rows"]], "-", marker="o", color=colours[key], label=key)
-        a_.axhspan(0.95, 1.05, color="0.85", zorder=0)
-        a_.set_xlabel("gap s/a")
-        a_.set_title(f"{geom}: dotted resolved, dashed + Eq. 4, solid + exact correction", fontsize=9)
-        a_.grid(True, which="both", alpha=0.3)
-        a_.legend(fontsize=8)
-        a_.set_ylim(0.3, 1.3)
-    ax[0].set_ylabel("lambda / lambda_exact (grey: +-5 %)")
+    fig, axs = plt.subplots(2, 2, figsize=(11, 8), sharex=True)
+    for col, geom in enumerate(("wall", "pair")):
+        for row in range(2):
+            a_ = axs[row, col]
+            for st in sets:
+                if st["run"]["geometry"] != geom:
+                    continue
+                key = st["label"].split(" ", 1)[1]
+                xs = [r["g"] for r in st["rows"]]
+                if row == 0:
+                    a_.semilogx(xs, [r["res"] / r["exact"] for r in st["rows"]], ":", marker="o", mfc="none",
+                                color=colours[key])
+                    a_.semilogx(xs, [total(st, r, "paper") / r["exact"] for r in st["rows"]], "--", marker="x",
+                                color=colours[key])
+                a_.semilogx(xs, [total(st, r, "exact", code) / r["exact"] for r in st["rows"]], "-", marker="o",
+                            color=colours[key], label=key + (" (held out)" if st["label"] in HELD_OUT else ""))
+            a_.axhspan(0.95, 1.05, color="0.85", zorder=0)
+            a_.grid(True, which="both", alpha=0.3)
+            if row == 0:
+                a_.set_title(f"{geom}: dotted resolved (before), dashed + Eq. 4, solid + exact correction", fontsize=9)
+                a_.set_ylim(0.35, 2.2)
+            else:
+                a_.set_title(f"{geom}: resolved + exact correction (zoom; grey +-5 %)", fontsize=9)
+                a_.set_ylim(0.93, 1.07)
+                a_.set_xlabel("gap s/a")
+                a_.legend(fontsize=7)
+    axs[0, 0].set_ylabel("lambda / lambda_exact")
+    axs[1, 0].set_ylabel("lambda / lambda_exact")
     fig.tight_layout()
     fig.savefig(os.path.join(o.out, "near_contact_ratio.png"), dpi=120)
     plt.close(fig)

@@ -71,7 +71,8 @@ struct SuspensionConfig {
   particles::CollisionModel collision{1.0, 0.1}; // the paper: e = 1, mu = 0.1
   bool lubrication = true;
   // Near-contact model (particles/near_contact.hpp): "paper" (Eq. 4, s0 and s1) or "exact" (the
-  // exact solutions minus what the grid resolves, unresolved gap delta; saturated at s1).
+  // exact solutions minus what the grid resolves: its leak delta and excess thickness eps; saturated
+  // at s1).
   particles::LubricationModel lubrication_model = particles::LubricationModel::Exact;
   double lubrication_s0_over_a = 0.2;        // paper: s0 = 0.2 a0
   double lubrication_s1_over_a = 2e-4;       // paper: s1 = 2e-4 a0
