@@ -85,7 +85,9 @@ double NearContactResistance::eps(double a_i, double a_j) const {
   const bool wall = std::isinf(a_i) || std::isinf(a_j);
   const double l = p_.diffusion_length / p_.grid_spacing;
   const double e = wall ? p_.eps_wall0 + p_.eps_wall1 * l : p_.eps_pair0 + p_.eps_pair1 * l;
-  return std::max(0.0, e) * p_.grid_spacing;
+  // The same geometric scale as delta (the a = 8, nu = 0.003 pair: eps grows like sqrt(a)).
+  const double abar = wall ? (std::isinf(a_i) ? a_j : a_i) : 2.0 * a_i * a_j / (a_i + a_j);
+  return std::max(0.0, e) * std::sqrt(abar * p_.grid_spacing);
 }
 
 double NearContactResistance::a0(double a_i, double a_j) const {

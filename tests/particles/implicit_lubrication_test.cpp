@@ -145,7 +145,7 @@ TEST(ImplicitLubrication, PairsOffOnlyWalls) {
 
 TEST(NearContact, ExactModelAddsWhatTheGridMisses) {
   // c/(6 pi mu a*) + lambda(s_eff) = lambda(s): resolved + correction = exact, with
-  // s_eff = sqrt(max(s - eps, 0)^2 + delta^2), delta = sqrt(abar)(d0 + d1 l), eps = e0 + e1 l,
+  // s_eff = sqrt(max(s - eps, 0)^2 + delta^2), delta = sqrt(abar)(d0 + d1 l), eps = sqrt(abar)(e0 + e1 l),
   // l = sqrt(nu) (dx = dt = 1), for s from the saturation gap to the range; zero beyond the range
   // (10 delta + 40 eps); saturated below s1. At tau = 1 and at the base case's nu = 0.003.
   const double a = 6.0;
@@ -158,7 +158,8 @@ TEST(NearContact, ExactModelAddsWhatTheGridMisses) {
       const double astar = wall ? a : a * a2 / (a + a2);
       const double abar = wall ? a : 2 * a * a2 / (a + a2);
       const double delta = std::sqrt(abar) * (p.delta0 + p.delta1 * l);
-      const double eps = wall ? p.eps_wall0 + p.eps_wall1 * l : p.eps_pair0 + p.eps_pair1 * l;
+      const double eps =
+          std::sqrt(abar) * (wall ? p.eps_wall0 + p.eps_wall1 * l : p.eps_pair0 + p.eps_pair1 * l);
       EXPECT_DOUBLE_EQ(r.delta(a, a2), delta);
       EXPECT_DOUBLE_EQ(r.eps(a, a2), eps);
       EXPECT_DOUBLE_EQ(r.range(a, a2), 10 * delta + 40 * eps);

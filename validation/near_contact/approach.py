@@ -158,17 +158,19 @@ def at_gap(run, s_over_a, key):
 
 
 # The exact model's constants (particles/near_contact.hpp; fitted by figures.py):
-# delta = sqrt(a dx) (d0 + d1 l), eps = (e0 + e1 l) dx, l = sqrt(nu dt)/dx; eps separate for walls and pairs.
-DEFAULT = {"d0": 0.038, "d1": 0.687, "ew0": 0.048, "ew1": 0.013, "ep0": 0.302, "ep1": -0.637}
+# delta = sqrt(a dx) (d0 + d1 l), eps = sqrt(a dx) (e0 + e1 l), l = sqrt(nu dt)/dx; eps separate for walls
+# and pairs.
+DEFAULT = {"d0": 0.0374, "d1": 0.690, "ew0": 0.0196, "ew1": 0.0045, "ep0": 0.123, "ep1": -0.257}
 
 
 def delta_eps(run, p):
     l = math.sqrt(run["nu"])
     delta = max(0.0, p["d0"] + p["d1"] * l) * math.sqrt(run["a"])  # abar = a (equal radii, or a wall)
+    # eps scales like delta, with sqrt(abar dx) (the held-out a = 8, nu = 0.003 pair showed it).
     if run["geometry"] == "wall":
-        eps = max(0.0, p["ew0"] + p["ew1"] * l)
+        eps = max(0.0, p["ew0"] + p["ew1"] * l) * math.sqrt(run["a"])
     else:
-        eps = max(0.0, p["ep0"] + p["ep1"] * l)
+        eps = max(0.0, p["ep0"] + p["ep1"] * l) * math.sqrt(run["a"])
     return delta, eps
 
 

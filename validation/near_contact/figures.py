@@ -5,7 +5,7 @@ Usage: figures.py [--data DIR] [--out DIR] [--k K]
 Reads the force-gap series in DIR (default data/, written by approach.py --extract), builds the
 measurement sets (wall and equal pair; a = 6 and 8; tau = 1 and nu = 0.003; a = 6 also at tau = 0.6
 and 0.55) with their box corrections (SETS below), fits the constants of the exact model
-(approach.DEFAULT: delta = sqrt(a dx)(d0 + d1 l), eps = e0 + e1 l, l = sqrt(nu dt)/dx) by least squares
+(approach.DEFAULT: delta = sqrt(a dx)(d0 + d1 l), eps = sqrt(a dx)(e0 + e1 l), l = sqrt(nu dt)/dx) by least squares
 of ln(lambda_total/lambda_exact) over every set and every gap s <= a, compares simpler forms, and writes:
   lambda_ratios.csv            lambda/lambda_exact at s/a = 2 ... 0.05 for every set: resolved (before),
                                paper (Eq. 4, s0 = 0.2 a), exact model (the code's constants)
@@ -154,7 +154,7 @@ def main():
              "# not held out (" + ", ".join(sorted(HELD_OUT)) + " are checks);",
              "# l = sqrt(nu dt)/dx; worst = max |lambda/lambda_exact - 1| over 2a ... 0.05a, every set", ""]
     # Start: the per-viscosity fits of README.md (delta/sqrt(a) and eps linear in l).
-    start = {"d0": 0.063, "d1": 0.61, "ew0": 0.10, "ew1": -0.16, "ep0": 0.30, "ep1": -0.64}
+    start = {"d0": 0.063, "d1": 0.61, "ew0": 0.04, "ew1": -0.065, "ep0": 0.12, "ep1": -0.26}
     best = None
     for name, free in forms.items():
         def f(x, free=free):

@@ -23,8 +23,8 @@
 //     +50 % at s = 0.05 a for a = 6, nu = 0.003).
 //   Both depend on the viscosity, through the distance momentum diffuses in one step,
 //   l = sqrt(nu dt) (measured at tau = 1, 0.6, 0.55, 0.509; validation/near_contact/README.md), and
-//   delta on the radius (0.74 dx at a = 6, 0.85 dx at a = 8, tau = 1):
-//     delta = sqrt(abar dx) (delta0 + delta1 l/dx),   eps = (eps0 + eps1 l/dx) dx,
+//   both grow with the radius like sqrt(a dx) (delta 0.74 dx at a = 6, 0.85 dx at a = 8, tau = 1):
+//     delta = sqrt(abar dx) (delta0 + delta1 l/dx),   eps = sqrt(abar dx) (eps0 + eps1 l/dx),
 //   abar = a (wall) or the harmonic mean radius 2 a_i a_j/(a_i + a_j) (pair), eps0, eps1 separate
 //   for sphere-wall (one diffuse surface) and sphere-sphere (two) contacts. The correction is
 //   negative where eps dominates (the grid over-resists); the implicit update keeps it stable
@@ -56,11 +56,12 @@ struct NearContactParams {
   // Exact model (see above; lengths absolute: grid_spacing dx, diffusion_length l = sqrt(nu dt)).
   double grid_spacing = 1.0;
   double diffusion_length = 0.0;
-  // The constants fitted over a = 6, 8 and tau = 1, 0.6, 0.55, 0.509 (validation/near_contact/fit.txt):
-  double delta0 = 0.038, delta1 = 0.687;        // delta = sqrt(abar dx) (delta0 + delta1 l/dx)
-  double eps_wall0 = 0.048, eps_wall1 = 0.013;  // sphere-wall eps = (eps_wall0 + eps_wall1 l/dx) dx
-  double eps_pair0 = 0.302, eps_pair1 = -0.637; // sphere-sphere eps
-  bool walls = true;                            // include the box walls
+  // Fitted at a = 6 (tau = 1, 0.6, 0.509) and a = 8 (tau = 1), checked at a = 6, tau = 0.55 and a = 8,
+  // nu = 0.003 (validation/near_contact/fit.txt):
+  double delta0 = 0.0374, delta1 = 0.690;        // delta = sqrt(abar dx) (delta0 + delta1 l/dx)
+  double eps_wall0 = 0.0196, eps_wall1 = 0.0045; // sphere-wall eps = sqrt(abar dx) (eps_wall0 + ...)
+  double eps_pair0 = 0.123, eps_pair1 = -0.257;  // sphere-sphere eps
+  bool walls = true;                             // include the box walls
 };
 
 // lambda(s) = c/(6 pi mu a*) of the exact squeeze mode of one pair of radii (a2 = kWall for a
