@@ -1,8 +1,6 @@
 // `lbmix bench lbm|ibm|particles`: throughput of each library's kernels. Throughput is reported
 // against what the machine's memory bandwidth allows, measured in the same run (README).
-#include "ibm/benchmark.hpp"
-#include "lbm/benchmark.hpp"
-#include "particles/benchmark.hpp"
+#include "coupling/scenarios/benchmarks.hpp"
 #include "subcommands.hpp"
 
 #include <fmt/format.h>
@@ -27,9 +25,14 @@ struct IbmOptions {
   int threads = 0;
   std::string json;
 };
+struct CoupledOptions {
+  coupling::CoupledBenchmarkConfig cfg;
+  std::string json;
+};
 struct ParticleOptions {
   particles::BenchmarkConfig cfg;
   std::vector<int> spheres;
+  int threads = 0;
   std::string json;
 };
 } // namespace
@@ -112,6 +115,33 @@ void register_bench(CLI::App& app, Action& action) {
     };
   });
 
+  static CoupledOptions cpl_opt;
+  auto* cp =
+      bench->add_subcommand("coupled", "The coupled step (fluid + IB + particles) of a run case, per stage "
+                                       "(default: the dense periodic box, 96^3, 81 spheres of a = 6)");
+  cp->add_option("--case", cpl_opt.cfg.case_file,
+                 "A `lbmix run` case file (default: the built-in dense box)");
+  cp->add_option("--set", cpl_opt.cfg.overrides, "Override a case key, KEY=VALUE; repeatable")
+      ->allow_extra_args(false);
+  cp->add_option("--steps", cpl_opt.cfg.steps, "Timed steps")->capture_default_str();
+  cp->add_option("--warmup", cpl_opt.cfg.warmup, "Untimed steps first")->capture_default_str();
+  cp->add_option("--threads", cpl_opt.cfg.threads, "OpenMP threads (0: default)")->capture_default_str();
+  cp->add_flag("--thread-scan", cpl_opt.cfg.thread_scan, "Also time 1 thread and report the speed-up");
+  cp->add_option("--json", cpl_opt.json, "Write the figures to this JSON file");
+  cp->callback([&action] {
+    action = [] {
+      auto& o = cpl_opt;
+      check_json_path(o.json);
+      apply_threads(o.cfg.threads);
+      o.cfg.log = &std::cout;
+      const auto figures = coupling::run_coupled_benchmark(o.cfg);
+      report_figures("lbmix bench coupled", figures, o.json,
+                     {{"benchmark", "coupled"},
+                      {"case", o.cfg.case_file.empty() ? "dense_periodic_box" : o.cfg.case_file}});
+      return 0;
+    };
+  });
+
   static ParticleOptions par_opt;
   auto* pa =
       bench->add_subcommand("particles", "Granular gas (e = 1, mu = 0): collisions per second, energy drift, "
@@ -121,11 +151,16 @@ void register_bench(CLI::App& app, Action& action) {
   pa->add_option("--packing-fraction", par_opt.cfg.packing_fraction, "Solid volume fraction of the gas")
       ->capture_default_str();
   pa->add_option("--seed", par_opt.cfg.seed, "Random seed")->capture_default_str();
+  pa->add_option(
+        "--threads", par_opt.threads,
+        "OpenMP threads (0: default; the event scheme itself is serial, the neighbour search is not)")
+      ->capture_default_str();
   pa->add_option("--json", par_opt.json, "Write the figures to this JSON file");
   pa->callback([&action] {
     action = [] {
       auto& o = par_opt;
       check_json_path(o.json);
+      apply_threads(o.threads);
       if (!o.spheres.empty())
         o.cfg.spheres = o.spheres;
       for (int n : o.cfg.spheres)

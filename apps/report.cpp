@@ -1,8 +1,11 @@
 #include "coupling/errors.hpp"
-#include "coupling/flat_json.hpp"
+#include "coupling/io/flat_json.hpp"
 #include "subcommands.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fmt/format.h>
 #include <omp.h>
@@ -20,8 +23,15 @@ void check_json_path(const std::string& path) {
     throw coupling::InputError(fmt::format("--json {}: folder '{}' does not exist", path, parent.string()));
   if (fs::is_directory(fs::path(path), ec))
     throw coupling::InputError(fmt::format("--json {}: is a folder; accepted: a file path", path));
-  if (access(parent.c_str(), W_OK) != 0)
-    throw coupling::InputError(fmt::format("--json {}: folder '{}' is not writable", path, parent.string()));
+  // Tried by opening it as the run's end will (permissions, read-only file systems, quotas), so that
+  // a long run is not lost to a typo; a file created only for the test is removed again.
+  const bool existed = fs::exists(fs::path(path), ec);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0)
+    throw coupling::InputError(fmt::format("--json {}: cannot be written ({})", path, std::strerror(errno)));
+  ::close(fd);
+  if (!existed)
+    fs::remove(fs::path(path), ec);
 }
 
 void add_method_options(CLI::App* c, std::string& collision, std::string& kernel) {
@@ -36,8 +46,33 @@ void add_method_options(CLI::App* c, std::string& collision, std::string& kernel
 void apply_threads(int threads) {
   if (threads < 0)
     throw coupling::InputError(fmt::format("--threads = {}; accepted: 0 (default) or more", threads));
-  if (threads > 0)
+  if (threads > 0) {
+    const int cores = omp_get_num_procs();
+    if (threads > cores)
+      fmt::print(
+          stderr,
+          "lbmix: warning: --threads {} is more than the {} cores of this machine; the threads will share "
+          "them and every parallel region waits for the slowest (expect a run many times slower)\n",
+          threads, cores);
     omp_set_num_threads(threads);
+  }
+}
+
+int exit_code_for(const coupling::RunResult& r) {
+  switch (r.status) {
+  case coupling::RunStatus::Completed:
+  case coupling::RunStatus::Stopped:
+    return 0;
+  case coupling::RunStatus::Failed:
+    fmt::print(stderr, "lbmix: numerical failure: {}\n", r.message);
+    return 3;
+  case coupling::RunStatus::Interrupted:
+    return 128 + r.signal;
+  case coupling::RunStatus::OutputFailed:
+    fmt::print(stderr, "lbmix: error: {}\n", r.message);
+    return 1;
+  }
+  return 1;
 }
 
 void report_figures(const std::string& title, const std::vector<std::pair<std::string, double>>& figures,
