@@ -2,7 +2,7 @@
 """Figures of a two-sphere near-contact run (lbmix run output) for the pair-stability checks.
 
 Usage: pair_stability.py RUN_DIR [--json FILE]
-Reads /series/sphere_0000 and /series/sphere_0001 of RUN_DIR/run.h5 (the radii from the spheres
+Reads the series of the two spheres (/series/sphere_<id>, ids 0 and 1) of RUN_DIR/run.h5 (the radii from the spheres
 snapshot) and prints/writes, with n the unit vector from sphere 0 to sphere 1, w = n.(u1 - u0) the
 relative normal velocity (< 0 approaching) and s the surface gap:
   approach_speed            max(-w) over the run
@@ -22,10 +22,12 @@ import numpy as np
 
 def figures(run_dir):
     with h5py.File(os.path.join(run_dir, "run.h5"), "r") as f:
-        cols = f["/series/sphere_0000"].attrs["columns"]
+        # the series are named by the spheres' ids (sphere_<id>, zero-padded; the width is the writer's)
+        names = sorted(k for k in f["/series"].keys() if k.startswith("sphere_"))
+        cols = f[f"/series/{names[0]}"].attrs["columns"]
         cols = (cols.decode() if isinstance(cols, bytes) else str(cols)).split(",")
         c = {k: i for i, k in enumerate(cols)}
-        s0, s1 = f["/series/sphere_0000"][...], f["/series/sphere_0001"][...]
+        s0, s1 = f[f"/series/{names[0]}"][...], f[f"/series/{names[1]}"][...]
         first = sorted(f["/spheres"].keys(), key=int)[0]
         radius = f[f"/spheres/{first}/radius"][...]
     x0, x1 = s0[:, [c["x"], c["y"], c["z"]]], s1[:, [c["x"], c["y"], c["z"]]]
