@@ -3,7 +3,8 @@
 
 Usage: ten_cate_floor.py OUT.png settle_E1.json [...]   (several models of one case may be given)
 Prints per run: u_max and its error against Table 2, the time the sphere has slowed to 80 % and 50 %
-of u_max after the maximum (t80, t50), the time the gap falls below 0.1 d, the final gap, the
+of u_max after the maximum (t80, t50), t50 minus the experiment's (the digitised curve at half its
+largest value; E1, E3), the time the gap falls below 0.1 d, the final gap, the
 largest rebound, and, where the experiment was digitised (E1, E3), the simulated u at those times.
 Experiment: ../reference/ten_cate_2002_{cases,points}.csv. Plots u(t) near the floor for every run.
 """
@@ -49,8 +50,21 @@ def main(argv):
     cases = {r["case"]: r for r in read_csv("ten_cate_2002_cases.csv")}
     fig, axs = plt.subplots(1, 4, figsize=(16, 3.8))
     col = {"E1": 0, "E2": 1, "E3": 2, "E4": 3}
-    print("| case | model | u_max m/s | error vs Table 2 | t(u_max) s | t80 s | t50 s | t(gap < 0.1 d) s | final gap/d | max rebound m/s | wall s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    # The experiment's t50: where the digitised u(t) falls to half its largest digitised value, after it
+    # (linear between the points; E1 and E3 only). The delay t50 - t50_exp is the deceleration timing.
+    t50_exp = {}
+    for c in ("E1", "E2", "E3", "E4"):
+        exp = [(float(p["t_s"]), float(p["u_m_s"])) for p in points if p["case"] == c and p["u_m_s"]]
+        if exp:
+            t50_exp[c] = crossing([e[0] for e in exp], [e[1] for e in exp], 0.5 * max(e[1] for e in exp),
+                                  max(range(len(exp)), key=lambda k: exp[k][1]))
+            k = next(k for k in range(1, len(exp)) if exp[k][0] == t50_exp[c])
+            (t0, u0), (t1, u1) = exp[k - 1], exp[k]
+            half = 0.5 * max(e[1] for e in exp)
+            t50_exp[c] = t0 + (t1 - t0) * (u0 - half) / (u0 - u1)
+    print("| case | model | d/dx | u_max m/s | error vs Table 2 | t(u_max) s | t80 s | t50 s | t50 - t50_exp s | "
+          "t(gap < 0.1 d) s | final gap/d | max rebound m/s | wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     devs = []
     for path in argv[2:]:
         with open(path) as f:
@@ -62,8 +76,10 @@ def main(argv):
         t80 = crossing(t, u, 0.8 * umax, kmax)
         t50 = crossing(t, u, 0.5 * umax, kmax)
         tg = next((t[k] for k in range(len(g)) if g[k] < 0.1 * D), float("nan"))
-        print(f"| {c} | {m} | {r['u_max_m_s']:.5f} | {100 * (r['u_max_m_s'] / r['u_max_experiment_m_s'] - 1):+.2f} % | "
-              f"{r['t_u_max_s']:.2f} | {t80:.3f} | {t50:.3f} | {tg:.3f} | {r['final_gap_m'] / D:.2e} | "
+        delay = f"{t50 - t50_exp[c]:+.3f}" if c in t50_exp else "-"
+        print(f"| {c} | {m} | {r['diameter_cells']:.0f} | {r['u_max_m_s']:.5f} | "
+              f"{100 * (r['u_max_m_s'] / r['u_max_experiment_m_s'] - 1):+.2f} % | "
+              f"{r['t_u_max_s']:.2f} | {t80:.3f} | {t50:.3f} | {delay} | {tg:.3f} | {r['final_gap_m'] / D:.2e} | "
               f"{r['max_rebound_m_s']:.2e} | {r['wall_s']:.0f} |")
         ax = axs[col[c]]
         ax.plot(t, u, label=f"{m} (d = {r['diameter_cells']:.0f})")
@@ -81,6 +97,7 @@ def main(argv):
         axs[k].legend(fontsize=7)
     axs[0].set_ylabel("u [m/s]")
     print()
+    print("experiment t50 (digitised): " + ", ".join(f"{c} {t:.3f} s" for c, t in t50_exp.items()))
     print("\n".join(devs))
     fig.tight_layout()
     fig.savefig(argv[1], dpi=110)
