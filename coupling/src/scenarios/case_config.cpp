@@ -144,7 +144,17 @@ void read_particle_section(ConfigReader& r, SuspensionConfig& sc, bool with_grav
   sc.lubrication_s1_over_a = r.get_double("particles.s1_over_a", def.lubrication_s1_over_a, 0.0, 1.0);
   sc.lubrication_reference_radius = r.get_double(
       "particles.reference_radius", def.lubrication_reference_radius, 0.0, 1e4, "lattice spacings");
-  if (sc.lubrication && !(sc.lubrication_s1_over_a < sc.lubrication_s0_over_a))
+  sc.lubrication_model = r.get_enum(
+      "particles.lubrication_model", std::optional(def.lubrication_model),
+      {{"exact", particles::LubricationModel::Exact}, {"paper", particles::LubricationModel::Paper}});
+  if (sc.lubrication && sc.lubrication_model == particles::LubricationModel::Exact &&
+      !(sc.lubrication_s1_over_a > 0.0))
+    r.add_error("particles.s1_over_a",
+                fmt::format("particles.s1_over_a = {}: the exact lubrication model saturates at s1 > 0 "
+                            "(accepted: (0, 1])",
+                            sc.lubrication_s1_over_a));
+  if (sc.lubrication && sc.lubrication_model == particles::LubricationModel::Paper &&
+      !(sc.lubrication_s1_over_a < sc.lubrication_s0_over_a))
     r.add_error(
         "particles.s1_over_a",
         fmt::format("particles.s1_over_a = {} must be below particles.s0_over_a = {} (the lubrication "

@@ -5,13 +5,12 @@
 
 #include "ibm/block_forcing.hpp"
 #include "ibm/transfer.hpp"
-#include "particles/lubrication.hpp"
+#include "particles/implicit_lubrication.hpp"
+#include "particles/velocity_update.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
-#include <limits>
-#include <numbers>
 #include <omp.h>
 
 namespace lbmix::coupling {
@@ -28,10 +27,6 @@ ibm::GridView<double> grid_view(lbm::Lattice<double>& lat) {
   }
   g.spacing = 1.0;
   return g;
-}
-
-double sphere_volume(double a) {
-  return 4.0 / 3.0 * std::numbers::pi * a * a * a;
 }
 
 // Index of the node (x, y, z) of an unwrapped support box, wrapped onto the lattice (boxes are
@@ -410,13 +405,25 @@ public:
     particles::EventConfig ec;
     ec.model = s.config.collision;
     events_ = std::make_unique<particles::HardSphereEvents>(s.box, ec);
-    particles::LubricationParams lp;
-    lp.viscosity = s.viscosity(); // mu = rho nu with rho_f = 1
-    lp.s0_over_a = s.config.lubrication_s0_over_a;
-    lp.s1_over_a = s.config.lubrication_s1_over_a;
-    lp.reference_radius = s.config.lubrication_reference_radius;
-    lp.walls = false; // sphere-wall lubrication is integrated implicitly below
-    lubrication_ = std::make_unique<particles::LubricationForces>(lp);
+    // Lubrication: every contact implicit (particles/implicit_lubrication.hpp). a0 of s0 and s1 is the
+    // reference radius, or the smallest sphere radius (the paper's base radius a0) when it is 0.
+    const auto& cfg = s.config;
+    particles::NearContactParams np = cfg.lubrication_exact; // the exact model's constants
+    np.model = cfg.lubrication_model;
+    np.viscosity = s.viscosity(); // mu = rho nu with rho_f = 1
+    np.s0_over_a = cfg.lubrication_s0_over_a;
+    np.s1_over_a = cfg.lubrication_s1_over_a;
+    np.reference_radius = cfg.lubrication_reference_radius > 0.0 ? cfg.lubrication_reference_radius
+                          : s.spheres.size() > 0                 ? s.spheres.min_radius()
+                                                                 : 0.0;
+    np.grid_spacing = 1.0;                          // dx
+    np.diffusion_length = std::sqrt(s.viscosity()); // sqrt(nu dt), dt = 1
+    np.walls = true;
+    try {
+      lubrication_ = std::make_unique<particles::ImplicitLubrication>(np);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what());
+    }
   }
   const StageInfo& info() const override { return info_; }
 
@@ -425,38 +432,40 @@ public:
     if (n == 0)
       return;
     const auto& cfg = s.config;
-    if (cfg.lubrication)
-      lubrication_->compute(s.spheres, s.box, s.lub_force);
-    const double dt = 1.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (s.motion[i] != SphereMotion::Free)
-        continue; // fixed and driven spheres keep their prescribed velocity
-      const double a = s.spheres.radius[i], rho_p = s.spheres.density[i];
-      const double mp = rho_p * sphere_volume(a), mf = sphere_volume(a); // rho_f = 1
-      const Eigen::Vector3d force = s.ib_force[i] + s.lub_force[i] + (mp - mf) * cfg.gravity;
-      const double ip = 0.4 * mp * a * a;
-      Eigen::Vector3d& u = s.spheres.velocity[i];
-      Eigen::Vector3d& w = s.spheres.angular_velocity[i];
-      const Eigen::Vector3d du_old = u - s.prev_velocity[i], dw_old = w - s.prev_omega[i];
-      s.prev_velocity[i] = u;
-      s.prev_omega[i] = w;
-      if (cfg.integrator == ParticleIntegrator::InternalMomentum) {
-        u += (dt * force + (s.internal_p[i] - s.prev_internal_p[i])) / mp;
-        w += (dt * s.ib_torque[i] + (s.internal_l[i] - s.prev_internal_l[i])) / ip;
-      } else if (cfg.integrator == ParticleIntegrator::SplitDerivative) {
-        u += dt * force / mp + (mf / mp) * du_old;
-        w += dt * s.ib_torque[i] / ip + (1.0 / rho_p) * dw_old;
-      } else {
-        // (m_p - m_f) dU/dt = F: unstable as rho_p -> rho_f; kept to show why the split is used.
-        u += dt * force / (mp - mf);
-        w += dt * s.ib_torque[i] / (ip * (1.0 - 1.0 / rho_p));
+    const double dt = 1.0, rho_f = 1.0;
+    // Velocity update of the free spheres (particles/velocity_update.hpp) with the IB force and
+    // torque; fixed and driven spheres (not mobile) keep their prescribed velocity. The history
+    // U^{n-1}, W^{n-1} lives in the state (checkpointed); it is lent to the kernel by swapping.
+    particles::PreviousVelocities previous;
+    previous.velocity.swap(s.prev_velocity);
+    previous.angular_velocity.swap(s.prev_omega);
+    if (cfg.integrator == ParticleIntegrator::InternalMomentum) {
+      internal_dp_.resize(n);
+      internal_dl_.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        internal_dp_[i] = s.internal_p[i] - s.prev_internal_p[i];
+        internal_dl_[i] = s.internal_l[i] - s.prev_internal_l[i];
       }
-      if (cfg.lubrication)
-        s.lub_force[i] += implicit_wall_lubrication(s, i, mp, dt);
-      if (!u.allFinite() || !w.allFinite())
+      particles::internal_momentum_update(s.spheres, dt, rho_f, cfg.gravity, s.ib_force, s.ib_torque,
+                                          internal_dp_, internal_dl_, previous);
+    } else if (cfg.integrator == ParticleIntegrator::SplitDerivative) {
+      particles::split_derivative_update(s.spheres, dt, rho_f, cfg.gravity, s.ib_force, s.ib_torque,
+                                         previous);
+    } else {
+      particles::rigid_internal_fluid_update(s.spheres, dt, rho_f, cfg.gravity, s.ib_force, s.ib_torque,
+                                             previous);
+    }
+    previous.velocity.swap(s.prev_velocity);
+    previous.angular_velocity.swap(s.prev_omega);
+    // Lubrication, sphere-wall and sphere-sphere, backward Euler after the update (on the velocity the
+    // spheres are about to move with); the force is recorded for fixed and driven spheres too.
+    std::fill(s.lub_force.begin(), s.lub_force.end(), Eigen::Vector3d::Zero());
+    if (cfg.lubrication)
+      lubrication_->apply(s.spheres, s.box, dt, s.lub_force);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!s.spheres.velocity[i].allFinite() || !s.spheres.angular_velocity[i].allFinite())
         throw NumericalError(fmt::format("sphere {} has a non-finite velocity at step {} (instability)",
                                          s.sphere_id[i], s.step));
-    }
     rep.events = events_->advance_with_collisions(s.spheres, dt);
     rep.contact = {};
     for (auto& cb : s.contacts) {
@@ -478,45 +487,14 @@ public:
   }
 
 private:
-  // Sphere-wall lubrication (paper Eq. 4 in the a_i -> infinity limit): F = -c (u.n) n with
-  // c = 6 pi mu a^2 (1/max(s, s1) - 1/s0) for a gap s <= s0, n the unit normal toward the wall.
-  // Near saturation c dt/m_p is large (about 9 for a = 4 cells at ten Cate's E4 viscosity), where
-  // an explicit update reverses and amplifies the approach velocity: integrate it implicitly,
-  // u.n <- (u.n)/(1 + c dt/m_p), which only ever slows the normal motion. Returns the force.
-  static Eigen::Vector3d implicit_wall_lubrication(SystemState& s, std::size_t i, double mp, double dt) {
-    const auto& cfg = s.config;
-    const double a = s.spheres.radius[i];
-    const double a_ref = cfg.lubrication_reference_radius > 0 ? cfg.lubrication_reference_radius : a;
-    const double s0 = cfg.lubrication_s0_over_a * a_ref, s1 = cfg.lubrication_s1_over_a * a_ref;
-    const double mu = s.viscosity(); // rho_f = 1
-    Eigen::Vector3d& u = s.spheres.velocity[i];
-    Eigen::Vector3d force = Eigen::Vector3d::Zero();
-    for (int ax = 0; ax < 3; ++ax) {
-      if (s.box.periodic[ax])
-        continue;
-      for (int side = 0; side < 2; ++side) {
-        const double gap = side == 0 ? s.spheres.position[i][ax] - a - s.box.lo[ax]
-                                     : s.box.hi[ax] - s.spheres.position[i][ax] - a;
-        if (gap > s0)
-          continue;
-        const double c = particles::lubrication_magnitude(mu, std::numeric_limits<double>::infinity(), a, gap,
-                                                          1.0, s0, s1);
-        const double sign = side == 0 ? -1.0 : 1.0; // component of u toward this wall: sign * u[ax]
-        const double un = sign * u[ax];
-        const double un_new = un / (1.0 + std::abs(c) * dt / mp);
-        force[ax] += sign * mp * (un_new - un) / dt;
-        u[ax] = sign * un_new;
-      }
-    }
-    return force;
-  }
-
   std::unique_ptr<particles::HardSphereEvents> events_;
-  std::unique_ptr<particles::LubricationForces> lubrication_;
+  std::unique_ptr<particles::ImplicitLubrication> lubrication_;
+  std::vector<Eigen::Vector3d> internal_dp_, internal_dl_; // P^n - P^{n-1}, L^n - L^{n-1} (scratch)
   StageInfo info_{"particles", "particles",
                   "sphere state, IB loads, internal momenta, gravity, contact bodies' poses",
-                  "sphere velocities and positions (velocity update, implicit wall lubrication, hard-sphere "
-                  "events, body contacts), previous velocities, lubrication force, contact states"};
+                  "sphere velocities and positions (velocity update, implicit lubrication of every "
+                  "sphere-wall and sphere-sphere contact, hard-sphere events, body contacts), previous "
+                  "velocities, lubrication force (reaction on fixed and driven spheres), contact states"};
 };
 
 // ---------------------------------------------------------------------------------------------

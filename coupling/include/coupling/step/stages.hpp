@@ -23,24 +23,31 @@
 //                      P = rho_f sum phi u over the support box, phi = clamp(a + 1/2 - |x - c|, 0, 1).
 //   4. particles       reads: sphere state, IB loads, P and L, gravity; writes: sphere velocities and
 //                      positions, U^{n-1}, W^{n-1}, lubrication force, contact states
-//                      Forces (IB + lubrication + (m_p - m_f) g) -> velocity update of free spheres
+//                      Velocity update of free spheres with IB force and torque and (m_p - m_f) g
 //                      (internal momentum, split derivative or rigid internal fluid: SystemState's
-//                      integrator) -> implicit sphere-wall lubrication -> motion with hard-sphere
-//                      events (e, mu) -> sphere-body contacts (the paper's impeller rule).
+//                      integrator; particles/velocity_update.hpp) -> lubrication of every sphere-wall
+//                      and sphere-sphere contact, one backward-Euler sweep after the update, its
+//                      force recorded for fixed and driven spheres too (particles/implicit_
+//                      lubrication.hpp; model "exact" or "paper", particles/near_contact.hpp) ->
+//                      motion with hard-sphere events (e, mu) -> sphere-body contacts (the paper's
+//                      impeller rule).
 //   5. body_kinematics reads: sphere state, prescribed motions, step; writes: body poses
 //
-// Particle velocity update. The IB force F_ib is the reaction of the force that drives the fluid to
-// the sphere's motion, inside the sphere too, so it contains the rate of change of the momentum of
-// the fluid inside the sphere, which a real solid does not have. Three updates are offered:
-// - InternalMomentum (default; Breugem 2012, JCP 231:4469, Eq. 23-24; Kempe & Froehlich 2012):
-//     m_p (U^{n+1} - U^n)/dt = F_ib + (P^n - P^{n-1})/dt + F_lub + (m_p - m_f) g,
+// Particle velocity update (the physics: particles/velocity_update.hpp). The IB force F_ib contains
+// the rate of change of the momentum of the fluid inside the sphere, which a real solid does not
+// have. Three updates are offered:
+// - InternalMomentum (default; Breugem 2012, JCP 231:4469, Eq. 23-24; Kempe & Froehlich 2012): the
+//   internal fluid's momentum P, L is measured on the grid (body_loads) and its increments are
+//   handed to the kernel:
+//     m_p (U^{n+1} - U^n)/dt = F_ib + (P^n - P^{n-1})/dt + (m_p - m_f) g,
 //     I_p (W^{n+1} - W^n)/dt = T_ib + (L^n - L^{n-1})/dt.
 //   It adds back exactly the impulse the IB put into the internal fluid, whatever the stiffness of
 //   the forcing, and stays stable down to rho_p/rho_f ~ 0.3 (Breugem).
 // - SplitDerivative (Feng & Michaelides 2009, Comput. Fluids 38:370; the paper's choice):
-//     m_p (U^{n+1} - U^n)/dt - m_f (U^n - U^{n-1})/dt = F_ib + F_lub + (m_p - m_f) g,
+//     m_p (U^{n+1} - U^n)/dt - m_f (U^n - U^{n-1})/dt = F_ib + (m_p - m_f) g,
 //   a lagged geometric series with ratio rho_f/rho_p < 1. Offered for comparison.
 // - RigidInternalFluid (Uhlmann 2005): (m_p - m_f) dU/dt = F_ib + ...; unstable below ~1.2.
+// The lubrication force is not in these sums: it is integrated implicitly right after them.
 // Radii: markers sit on the input radius a_g; mass, buoyancy, collisions and lubrication use the
 // hydrodynamic radius a (Ladd 1994; the paper: a = 6 from a_g = 5.52 at nu = 0.003).
 #include "coupling/step/time_step.hpp"

@@ -8,7 +8,7 @@
 //   fluid            collide and stream with the force density of the previous step
 //   ib_forcing       multi-direct forcing of every body's markers at its current pose
 //   body_loads       force and torque per body; internal-fluid momentum of the spheres
-//   particles        forces -> velocity update -> lubrication -> hard-sphere events -> body contacts
+//   particles        velocity update -> implicit lubrication -> hard-sphere events -> body contacts
 //   body_kinematics  new poses of the bodies (spheres from the particles, prescribed motions)
 #include "coupling/run/timers.hpp"
 #include "coupling/step/system_state.hpp"
