@@ -15,7 +15,7 @@ struct MovingPlane {
 };
 } // namespace
 
-TEST(BodyContact, FirstOverlapReversesNormalRelativeVelocityOnce) {
+TEST(BodyContact, OverlapReversesNormalRelativeVelocityWheneverApproaching) {
   lp::SphereSet s;
   s.add(Vector3d(0, 0, 0.9), 1.0, 1.0, 0, Vector3d(0.3, 0.1, -0.5)); // overlaps the plane z < 0 by 0.1
   s.add(Vector3d(5, 0, 3.0), 1.0, 1.0, 0, Vector3d(0, 0, -0.5));     // clear of it
@@ -31,18 +31,26 @@ TEST(BodyContact, FirstOverlapReversesNormalRelativeVelocityOnce) {
   EXPECT_EQ(s.velocity[0].x(), 0.3);
   EXPECT_EQ(s.velocity[0].y(), 0.1);
   EXPECT_EQ(s.velocity[1], Vector3d(0, 0, -0.5));
-  // Still overlapping next step, now approaching again (say the fluid pushed it): no second reversal.
+  // Still overlapping next step, separating: left alone.
+  st = contact.apply(s, plane);
+  EXPECT_EQ(st.new_contacts, 0u);
+  EXPECT_EQ(st.reversals, 0u);
+  EXPECT_NEAR(s.velocity[0].z(), 0.7, 1e-15);
+  // Still overlapping, approaching again (say the fluid pushed it): reversed again, not a new contact.
   s.velocity[0].z() = -0.2;
   st = contact.apply(s, plane);
   EXPECT_EQ(st.new_contacts, 0u);
-  EXPECT_EQ(s.velocity[0].z(), -0.2);
+  EXPECT_EQ(st.reversals, 1u);
+  EXPECT_NEAR(s.velocity[0].z(), -0.2 - 2.0 * (-0.2 - 0.1), 1e-15);
   EXPECT_EQ(contact.state()[0], 1);
   // Overlap ends: the state is cleared and a later overlap reverses again.
   s.position[0].z() = 1.5;
   contact.apply(s, plane);
   EXPECT_EQ(contact.state()[0], 0);
   s.position[0].z() = 0.95;
+  s.velocity[0].z() = -0.2;
   st = contact.apply(s, plane);
+  EXPECT_EQ(st.new_contacts, 1u);
   EXPECT_EQ(st.reversals, 1u);
   EXPECT_NEAR(s.velocity[0].z(), -0.2 - 2.0 * (-0.2 - 0.1), 1e-15);
 }
