@@ -364,32 +364,21 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
     slot[i] = even ? std::ptrdiff_t(i) * std::ptrdiff_t(stride_)
                    : std::ptrdiff_t(d3q19::opposite[i]) * std::ptrdiff_t(stride_) - off;
   }
-  // One cell through populations() (faces at odd time) or the slots (interior).
-  auto cell = [&](std::size_t idx, bool interior) {
-    Real f[Q];
-    if (interior)
-      for (int i = 0; i < Q; ++i)
-        f[i] = f_[std::size_t(slot[i] + std::ptrdiff_t(idx))];
-    else
-      populations(idx, f);
-    Real F[3] = {0, 0, 0};
-    if (cfg_.with_force)
-      for (int a = 0; a < 3; ++a)
-        F[a] = force_[a][idx];
-    Macroscopic<Real> m{};
-    detail::moments(f, F[0], F[1], F[2], m.rho, m.u[0], m.u[1], m.u[2]);
+  // One cell on a face at odd time, through populations() and its boundary rules.
+  auto cell = [&](std::size_t idx) {
+    const Macroscopic<Real> m = macroscopic(idx);
     if (rho)
       rho[idx] = m.rho;
     Real u[3] = {m.u[0], m.u[1], m.u[2]};
     if (cfg_.with_force && extra != Real(0))
       for (int a = 0; a < 3; ++a)
-        u[a] += extra * F[a] / m.rho;
+        u[a] += extra * force_[a][idx] / m.rho;
     ux[idx] = u[0];
     uy[idx] = u[1];
     uz[idx] = u[2];
   };
   // A span of interior cells [idx, idx + len), direction by direction over the span (vectorised);
-  // per cell the same sums in the same order as detail::moments, so the same bits as cell().
+  // per cell the same sums in the same order as detail::moments, so the same bits as macroscopic().
   auto span = [&](std::size_t idx, std::size_t len) {
     constexpr std::size_t B = 64;
     Real r[B], jx[B], jy[B], jz[B];
@@ -446,18 +435,18 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
           ++x1;
         if (!interior_row) {
           for (; x < x1; ++x)
-            cell(row + x, false);
+            cell(row + x);
           continue;
         }
         // At odd time the first and last cells of the row are on x faces.
         const std::size_t lo = even ? x : std::max<std::size_t>(x, 1);
         const std::size_t hi = even ? x1 : std::min(x1, nx_ - 1);
         for (std::size_t c = x; c < lo; ++c)
-          cell(row + c, false);
+          cell(row + c);
         if (lo < hi)
           span(row + lo, hi - lo);
         for (std::size_t c = std::max(hi, lo); c < x1; ++c)
-          cell(row + c, false);
+          cell(row + c);
         x = x1;
       }
     }
