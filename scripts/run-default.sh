@@ -9,6 +9,7 @@ cd "$(dirname "$0")/.."
 bash scripts/build.sh
 mkdir -p out
 overwrite=()
-[ -e out/tank_demo/run.h5 ] && overwrite=(--overwrite)
+# Any earlier content (a finished or an interrupted run) is replaced, so that the command is idempotent.
+if [ -d out/tank_demo ] && [ -n "$(ls -A out/tank_demo)" ]; then overwrite=(--overwrite); fi
 ./build/apps/lbmix tank demo --output out/tank_demo "${overwrite[@]}" --json out/tank_demo.json
 /usr/bin/python3 validation/tank/plot_tank.py out/tank_demo out/tank_demo/figures --paper-levels
