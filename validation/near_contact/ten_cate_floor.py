@@ -8,7 +8,6 @@ largest value; E1, E3), the time the gap falls below 0.1 d, the final gap, the
 largest rebound, and, where the experiment was digitised (E1, E3), the simulated u at those times.
 Experiment: ../reference/ten_cate_2002_{cases,points}.csv. Plots u(t) near the floor for every run.
 """
-import csv
 import json
 import os
 import sys
@@ -19,12 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-D = 0.015
-
-
-def read_csv(name):
-    with open(os.path.join(HERE, "..", "reference", name)) as f:
-        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+sys.path.insert(0, os.path.join(HERE, ".."))
+from plot_settle import D, interp, read_csv  # noqa: E402  (the experiment's files and helpers)
 
 
 def crossing(t, u, level, after):
@@ -32,14 +27,6 @@ def crossing(t, u, level, after):
         if u[k] <= level:
             return t[k]
     return float("nan")
-
-
-def interp(xs, ys, x):
-    for k in range(1, len(xs)):
-        if xs[k] >= x:
-            w = (x - xs[k - 1]) / (xs[k] - xs[k - 1])
-            return ys[k - 1] + w * (ys[k] - ys[k - 1])
-    return ys[-1]
 
 
 def main(argv):

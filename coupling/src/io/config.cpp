@@ -199,6 +199,35 @@ struct ConfigReader::Impl {
     return source;
   }
 
+  // The numbers of the array `n` if it is one of numbers, `size_ok` of its size and each in
+  // [min, max]; otherwise the problem is reported and nothing returned.
+  template <class SizeOk>
+  std::optional<std::vector<double>> numbers(const std::string& key, const toml::node* n,
+                                             const std::string& what, SizeOk&& size_ok, double min,
+                                             double max) {
+    const auto* a = n->as_array();
+    std::vector<double> got;
+    bool ok = a != nullptr && size_ok(a->size());
+    for (std::size_t i = 0; ok && i < a->size(); ++i) {
+      if (const auto* f = a->get(i)->as_floating_point())
+        got.push_back(f->get());
+      else if (const auto* k = a->get(i)->as_integer())
+        got.push_back(static_cast<double>(k->get()));
+      else
+        ok = false;
+    }
+    if (!ok) {
+      problem(key, n, fmt::format("{} = {} has the wrong type: expected {}", key, show(*n), what));
+      return std::nullopt;
+    }
+    for (double g : got)
+      if (!(g >= min && g <= max)) {
+        problem(key, n, fmt::format("{} = {} is out of range; accepted {}", key, show(*n), what));
+        return std::nullopt;
+      }
+    return got;
+  }
+
   void problem(const std::string& key, const toml::node* n, const std::string& text) {
     problems.push_back(fmt::format("{}: {}", where(key, n), text));
   }
@@ -500,27 +529,11 @@ std::array<double, 3> ConfigReader::get_vec3(std::string_view key_sv,
   const toml::node* n = impl_->lookup(key, def.has_value(), what);
   std::array<double, 3> v = def.value_or(std::array<double, 3>{min, min, min});
   if (n != nullptr) {
-    const auto* a = n->as_array();
-    std::array<double, 3> got{};
-    bool ok = a != nullptr && a->size() == 3;
-    for (std::size_t i = 0; ok && i < 3; ++i) {
-      if (const auto* f = a->get(i)->as_floating_point())
-        got[i] = f->get();
-      else if (const auto* k = a->get(i)->as_integer())
-        got[i] = static_cast<double>(k->get());
-      else
-        ok = false;
-    }
-    if (!ok) {
-      impl_->problem(key, n, fmt::format("{} = {} has the wrong type: expected {}", key, show(*n), what));
+    const auto got = impl_->numbers(
+        key, n, what, [](std::size_t size) { return size == 3; }, min, max);
+    if (!got)
       return v;
-    }
-    for (double g : got)
-      if (!(g >= min && g <= max)) {
-        impl_->problem(key, n, fmt::format("{} = {} is out of range; accepted {}", key, show(*n), what));
-        return v;
-      }
-    v = got;
+    std::copy(got->begin(), got->end(), v.begin());
   }
   if (n != nullptr || def)
     impl_->record(key, toml::array{v[0], v[1], v[2]});
@@ -539,27 +552,11 @@ std::vector<double> ConfigReader::get_double_list(std::string_view key_sv,
   const toml::node* n = impl_->lookup(key, def.has_value(), what);
   std::vector<double> v = def.value_or(std::vector<double>{});
   if (n != nullptr) {
-    const auto* a = n->as_array();
-    std::vector<double> got;
-    bool ok = a != nullptr && (multiple_of < 2 || a->size() % multiple_of == 0);
-    for (std::size_t i = 0; ok && i < a->size(); ++i) {
-      if (const auto* f = a->get(i)->as_floating_point())
-        got.push_back(f->get());
-      else if (const auto* k = a->get(i)->as_integer())
-        got.push_back(static_cast<double>(k->get()));
-      else
-        ok = false;
-    }
-    if (!ok) {
-      impl_->problem(key, n, fmt::format("{} = {} has the wrong type: expected {}", key, show(*n), what));
+    auto got = impl_->numbers(
+        key, n, what, [&](std::size_t size) { return multiple_of < 2 || size % multiple_of == 0; }, min, max);
+    if (!got)
       return v;
-    }
-    for (double g : got)
-      if (!(g >= min && g <= max)) {
-        impl_->problem(key, n, fmt::format("{} = {} is out of range; accepted {}", key, show(*n), what));
-        return v;
-      }
-    v = got;
+    v = std::move(*got);
   }
   if (n != nullptr || def) {
     toml::array arr;

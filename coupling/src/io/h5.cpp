@@ -244,42 +244,32 @@ void H5File::set_attribute(std::string_view object, std::string_view name_sv, st
   check(H5Awrite(attr.get(), type.get(), &p), "write attribute", name, path_);
 }
 
-void H5File::set_attribute(std::string_view object, std::string_view name_sv, double value) {
+void H5File::write_numeric_attribute(std::string_view object, std::string_view name_sv, hid_t file_type,
+                                     hid_t mem_type, const void* data, bool scalar, std::size_t count) {
   H5Id obj;
   open_object(object, obj);
   const std::string name(name_sv);
   drop_attribute(obj.get(), name);
-  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5Id attr(check(H5Acreate2(obj.get(), name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+  const hsize_t n = count;
+  H5Id space(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
+  H5Id attr(check(H5Acreate2(obj.get(), name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
                   "create attribute", name, path_),
             H5Aclose);
-  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), "write attribute", name, path_);
+  check(H5Awrite(attr.get(), mem_type, data), "write attribute", name, path_);
 }
 
-void H5File::set_attribute(std::string_view object, std::string_view name_sv, long long value) {
-  H5Id obj;
-  open_object(object, obj);
-  const std::string name(name_sv);
-  drop_attribute(obj.get(), name);
-  H5Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5Id attr(check(H5Acreate2(obj.get(), name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                  "create attribute", name, path_),
-            H5Aclose);
-  check(H5Awrite(attr.get(), H5T_NATIVE_LLONG, &value), "write attribute", name, path_);
+void H5File::set_attribute(std::string_view object, std::string_view name, double value) {
+  write_numeric_attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &value, true);
 }
 
-void H5File::set_attribute(std::string_view object, std::string_view name_sv,
+void H5File::set_attribute(std::string_view object, std::string_view name, long long value) {
+  write_numeric_attribute(object, name, H5T_STD_I64LE, H5T_NATIVE_LLONG, &value, true);
+}
+
+void H5File::set_attribute(std::string_view object, std::string_view name,
                            const std::vector<double>& values) {
-  H5Id obj;
-  open_object(object, obj);
-  const std::string name(name_sv);
-  drop_attribute(obj.get(), name);
-  const hsize_t n = values.size();
-  H5Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  H5Id attr(check(H5Acreate2(obj.get(), name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                  "create attribute", name, path_),
-            H5Aclose);
-  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, values.data()), "write attribute", name, path_);
+  write_numeric_attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, values.data(), false,
+                          values.size());
 }
 
 std::string H5File::read_string_attribute(std::string_view object, std::string_view name_sv) const {

@@ -37,6 +37,17 @@ bool OutputFolder::is_run_file(const fs::path& name) {
 }
 
 namespace {
+// The error for a folder whose lock another run holds, naming that run (its pid, from the lock file).
+[[noreturn]] void throw_locked(const fs::path& folder) {
+  std::ifstream in(folder / kLock);
+  std::string who;
+  std::getline(in, who);
+  throw InputError(
+      fmt::format("output folder '{}' is being written by another run ({}); wait for it to end or "
+                  "choose another folder with --output",
+                  folder.string(), who.empty() ? "pid unknown" : who));
+}
+
 // Refuses a folder whose lock another process holds, without creating anything.
 void refuse_if_locked(const fs::path& folder) {
   const auto file = folder / kLock;
@@ -47,13 +58,7 @@ void refuse_if_locked(const fs::path& folder) {
   ::close(fd);
   if (!held)
     return;
-  std::ifstream in(file);
-  std::string who;
-  std::getline(in, who);
-  throw InputError(
-      fmt::format("output folder '{}' is being written by another run ({}); wait for it to end or "
-                  "choose another folder with --output",
-                  folder.string(), who.empty() ? "pid unknown" : who));
+  throw_locked(folder);
 }
 } // namespace
 
@@ -64,15 +69,8 @@ std::shared_ptr<OutputFolder::Lock> OutputFolder::lock(const fs::path& folder) {
   if (l->fd < 0)
     throw InputError(
         fmt::format("cannot write in output folder '{}': {}", folder.string(), std::strerror(errno)));
-  if (::flock(l->fd, LOCK_EX | LOCK_NB) != 0) {
-    std::ifstream in(file);
-    std::string who;
-    std::getline(in, who);
-    throw InputError(
-        fmt::format("output folder '{}' is being written by another run ({}); wait for it to end or "
-                    "choose another folder with --output",
-                    folder.string(), who.empty() ? "pid unknown" : who));
-  }
+  if (::flock(l->fd, LOCK_EX | LOCK_NB) != 0)
+    throw_locked(folder);
   const std::string who = fmt::format("pid {}", ::getpid());
   if (::ftruncate(l->fd, 0) == 0 && ::pwrite(l->fd, who.data(), who.size(), 0) < 0) {
     // the pid is only a hint for the message above

@@ -111,6 +111,60 @@ void complete_case(CaseConfig& c, std::ostream* log) {
   }
 }
 
+RunFolder open_run_folder(const std::filesystem::path& dir, bool resume, bool overwrite,
+                          const std::string& identity, const std::string& resolved_toml, long long steps,
+                          std::optional<Units> units,
+                          const std::vector<std::pair<std::string, std::string>>& attributes,
+                          const std::function<std::string(long long)>& beyond) {
+  RunFolder rf;
+  rf.checkpoint = dir / "checkpoint.h5";
+  if (resume) {
+    rf.folder.emplace(OutputFolder::open_existing(dir));
+    // Check the checkpoint before anything in the folder changes.
+    const long long ck_step = inspect_checkpoint(rf.checkpoint, identity);
+    if (ck_step > steps)
+      throw InputError(beyond(ck_step));
+    rf.out = RunOutput::resume(*rf.folder, units, ck_step);
+    rf.out->set_attribute("/", "config", resolved_toml); // the continuation's case (its steps may be raised)
+    return rf;
+  }
+  rf.folder.emplace(OutputFolder::create(dir, overwrite));
+  {
+    std::ofstream cfg(rf.folder->file("config.toml"));
+    cfg << resolved_toml;
+    if (!cfg)
+      throw OutputError(fmt::format("cannot write {}", rf.folder->file("config.toml").string()));
+  }
+  rf.out = RunOutput::create(*rf.folder, units, attributes);
+  return rf;
+}
+
+OutputIntervals output_intervals(const RunControl& run) {
+  OutputIntervals iv;
+  iv.output_interval = run.output_interval;
+  iv.slice_interval = run.slice_interval;
+  iv.field_interval = run.field_interval;
+  iv.slice_axis = run.slice_axis;
+  iv.slice_index = run.slice_index;
+  iv.sphere_series_max = run.sphere_series_max;
+  return iv;
+}
+
+DriverConfig driver_config(const RunControl& run, const std::filesystem::path& checkpoint,
+                           const std::string& identity, std::ostream* log) {
+  DriverConfig dc;
+  dc.steps = run.steps;
+  dc.checkpoint = checkpoint;
+  dc.checkpoint_interval = run.checkpoint_interval;
+  dc.checkpoint_wall_interval_s = run.checkpoint_wall_interval_s;
+  dc.identity = identity;
+  dc.check_interval = run.check_interval;
+  dc.max_fluid_speed = run.max_fluid_speed;
+  dc.log = log;
+  dc.progress_interval_s = run.progress_interval_s;
+  return dc;
+}
+
 void add_timing_figures(FlatJson& json, const TimeStep& step, const RunDriver& driver, double cells,
                         const RunResult& r) {
   json.set("wall_s", r.wall_s);
@@ -136,50 +190,19 @@ RunCaseResult run_case(const CaseConfig& c_in, const RunCaseOptions& o) {
   const std::string identity = case_identity(c.resolved_toml);
 
   // 2. The folder: a new one (refused if non-empty unless overwrite), or the run to continue.
-  std::optional<OutputFolder> folder;
-  std::unique_ptr<RunOutput> out;
-  const auto checkpoint_file = o.output / "checkpoint.h5";
-  if (o.resume) {
-    folder.emplace(OutputFolder::open_existing(o.output));
-    // Check the checkpoint before anything in the folder changes.
-    const long long ck_step = inspect_checkpoint(checkpoint_file, identity);
-    if (ck_step > c.run.steps)
-      throw InputError(
-          fmt::format("--resume: the checkpoint is at step {}, beyond run.steps = {}; raise it with "
-                      "--set run.steps=N",
-                      ck_step, c.run.steps));
-    out = RunOutput::resume(*folder, c.units, ck_step);
-    out->set_attribute("/", "config", c.resolved_toml); // the continuation's case (run.steps may be raised)
-  } else {
-    folder.emplace(OutputFolder::create(o.output, o.overwrite));
-    {
-      std::ofstream cfg(folder->file("config.toml"));
-      cfg << c.resolved_toml;
-      if (!cfg)
-        throw OutputError(fmt::format("cannot write {}", folder->file("config.toml").string()));
-    }
-    out = RunOutput::create(*folder, c.units, {{"config", c.resolved_toml}, {"case_file", c.source}});
-  }
+  RunFolder rf = open_run_folder(
+      o.output, o.resume, o.overwrite, identity, c.resolved_toml, c.run.steps, c.units,
+      {{"config", c.resolved_toml}, {"case_file", c.source}}, [&](long long ck_step) {
+        return fmt::format("--resume: the checkpoint is at step {}, beyond run.steps = {}; raise it with "
+                           "--set run.steps=N",
+                           ck_step, c.run.steps);
+      });
+  auto& folder = rf.folder;
+  auto& out = rf.out;
+  const auto& checkpoint_file = rf.checkpoint;
 
-  OutputIntervals iv;
-  iv.output_interval = c.run.output_interval;
-  iv.slice_interval = c.run.slice_interval;
-  iv.field_interval = c.run.field_interval;
-  iv.slice_axis = c.run.slice_axis;
-  iv.slice_index = c.run.slice_index;
-  iv.sphere_series_max = c.run.sphere_series_max;
-  OutputObserver writer(*out, iv);
-
-  DriverConfig dc;
-  dc.steps = c.run.steps;
-  dc.checkpoint = checkpoint_file;
-  dc.checkpoint_interval = c.run.checkpoint_interval;
-  dc.checkpoint_wall_interval_s = c.run.checkpoint_wall_interval_s;
-  dc.identity = identity;
-  dc.check_interval = c.run.check_interval;
-  dc.max_fluid_speed = c.run.max_fluid_speed;
-  dc.log = o.log;
-  dc.progress_interval_s = c.run.progress_interval_s;
+  OutputObserver writer(*out, output_intervals(c.run));
+  DriverConfig dc = driver_config(c.run, checkpoint_file, identity, o.log);
   if (c.units) {
     const Units u = *c.units;
     dc.sim_time = [u](long long n) { return u.time_si(double(n)); };

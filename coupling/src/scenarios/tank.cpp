@@ -556,29 +556,16 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
   TimeStep step = make_coupled_step(state);
   const std::string identity = case_identity(c.resolved_toml);
 
-  std::optional<OutputFolder> folder;
-  std::unique_ptr<RunOutput> out;
-  const auto checkpoint_file = o.output / "checkpoint.h5";
-  if (o.resume) {
-    folder.emplace(OutputFolder::open_existing(o.output));
-    const long long ck_step = inspect_checkpoint(checkpoint_file, identity);
-    if (ck_step > c.run.steps)
-      throw InputError(
-          fmt::format("--resume: the checkpoint is at step {} (tN = {:.3g}), beyond the run's {} steps; "
-                      "raise --revolutions",
-                      ck_step, double(ck_step) * g.revolutions_per_step, c.run.steps));
-    out = RunOutput::resume(*folder, std::nullopt, ck_step);
-    out->set_attribute("/", "config", c.resolved_toml);
-  } else {
-    folder.emplace(OutputFolder::create(o.output, o.overwrite));
-    std::ofstream cfg(folder->file("config.toml"));
-    cfg << c.resolved_toml;
-    if (!cfg)
-      throw OutputError(fmt::format("cannot write {}", folder->file("config.toml").string()));
-    cfg.close();
-    out = RunOutput::create(*folder, std::nullopt,
-                            {{"config", c.resolved_toml}, {"case_file", c.source}, {"scenario", "tank"}});
-  }
+  RunFolder rf = open_run_folder(
+      o.output, o.resume, o.overwrite, identity, c.resolved_toml, c.run.steps, std::nullopt,
+      {{"config", c.resolved_toml}, {"case_file", c.source}, {"scenario", "tank"}}, [&](long long ck_step) {
+        return fmt::format("--resume: the checkpoint is at step {} (tN = {:.3g}), beyond the run's {} steps; "
+                           "raise --revolutions",
+                           ck_step, double(ck_step) * g.revolutions_per_step, c.run.steps);
+      });
+  auto& folder = rf.folder;
+  auto& out = rf.out;
+  const auto& checkpoint_file = rf.checkpoint;
   out->set_attribute("/", "tank_steps_per_revolution", g.steps_per_revolution);
   out->set_attribute("/", "tank_height", double(g.height));
   out->set_attribute("/", "tank_width", double(g.width));
@@ -587,26 +574,10 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
   out->set_attribute("/", "tank_tip_speed", g.tip_speed);
 
   TankDiagnostics diagnostics(*out, g, c.diagnostics, impeller_body);
-  OutputIntervals iv;
-  iv.output_interval = c.run.output_interval;
-  iv.slice_interval = c.run.slice_interval;
-  iv.field_interval = c.run.field_interval;
+  OutputIntervals iv = output_intervals(c.run);
   iv.body_interval = c.run.output_interval;
-  iv.slice_axis = c.run.slice_axis;
-  iv.slice_index = c.run.slice_index;
-  iv.sphere_series_max = c.run.sphere_series_max;
   OutputObserver writer(*out, iv);
-
-  DriverConfig dc;
-  dc.steps = c.run.steps;
-  dc.checkpoint = checkpoint_file;
-  dc.checkpoint_interval = c.run.checkpoint_interval;
-  dc.checkpoint_wall_interval_s = c.run.checkpoint_wall_interval_s;
-  dc.identity = identity;
-  dc.check_interval = c.run.check_interval;
-  dc.max_fluid_speed = c.run.max_fluid_speed;
-  dc.log = o.log;
-  dc.progress_interval_s = c.run.progress_interval_s;
+  DriverConfig dc = driver_config(c.run, checkpoint_file, identity, o.log);
   const double rps = g.revolutions_per_step;
   dc.sim_time = [rps](long long n) { return double(n) * rps; };
   dc.time_unit.assign("rev");

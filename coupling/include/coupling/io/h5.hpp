@@ -119,6 +119,9 @@ public:
 private:
   H5File(H5Id file, std::filesystem::path path) : file_(std::move(file)), path_(std::move(path)) {}
   hid_t open_object(std::string_view object, H5Id& holder) const;
+  // Replaces attribute `name` of `object` by a scalar or by `count` values of `file_type` from `data`.
+  void write_numeric_attribute(std::string_view object, std::string_view name, hid_t file_type,
+                               hid_t mem_type, const void* data, bool scalar, std::size_t count = 1);
   void check_stored_type(std::string_view path, hid_t dataset, hid_t mem_type) const;
   H5Id file_;
   std::filesystem::path path_;

@@ -12,10 +12,16 @@
 // (radius_calibration.hpp); lubrication's s0 and s1 scale with the smallest sphere radius (a0)
 // unless particles.reference_radius is set.
 #include "coupling/io/flat_json.hpp"
+#include "coupling/io/output.hpp"
+#include "coupling/io/output_folder.hpp"
 #include "coupling/run/driver.hpp"
+#include "coupling/run/output_observer.hpp"
 #include "coupling/scenarios/case_config.hpp"
 
 #include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
 #include <ostream>
 
 namespace lbmix::coupling {
@@ -42,6 +48,26 @@ void complete_case(CaseConfig& c, std::ostream* log);
 // spheres sphere<i>_{x,y,z,ux,uy,uz,wx,wy,wz,fx,fy,fz,tx,ty,tz} (plus _m_s velocities with [units]).
 // Throws InputError (nothing written); a numerical failure returns status Failed after summary.json.
 RunCaseResult run_case(const CaseConfig& c, const RunCaseOptions& options);
+
+// The output of a run (run_case, run_tank): a new folder (refused if non-empty unless `overwrite`)
+// with config.toml and run.h5 created with `attributes`, or for `resume` the run's own folder after
+// its checkpoint was checked against `identity` and found at a step <= `steps` (otherwise
+// InputError with `beyond(checkpoint step)` as the message; nothing in the folder changed).
+struct RunFolder {
+  std::optional<OutputFolder> folder;
+  std::unique_ptr<RunOutput> out;
+  std::filesystem::path checkpoint; // <folder>/checkpoint.h5
+};
+RunFolder open_run_folder(const std::filesystem::path& dir, bool resume, bool overwrite,
+                          const std::string& identity, const std::string& resolved_toml, long long steps,
+                          std::optional<Units> units,
+                          const std::vector<std::pair<std::string, std::string>>& attributes,
+                          const std::function<std::string(long long)>& beyond);
+
+// The output intervals and the driver settings of a case's [run] section.
+OutputIntervals output_intervals(const RunControl& run);
+DriverConfig driver_config(const RunControl& run, const std::filesystem::path& checkpoint,
+                           const std::string& identity, std::ostream* log);
 
 // Summary figures every scenario writes: timers of the stages and the driver, MLUPS.
 void add_timing_figures(FlatJson& json, const TimeStep& step, const RunDriver& driver, double cells,
