@@ -127,6 +127,8 @@ void register_bench(CLI::App& app, Action& action) {
                                        "(default: the dense periodic box, 96^3, 81 spheres of a = 6)");
   cp->add_option("--case", cpl_opt.cfg.case_file,
                  "A `lbmix run` case file (default: the built-in dense box)");
+  cp->add_option("--tank", cpl_opt.cfg.tank,
+                 "A tank preset (base, demo, ...) or tank case file instead: its bed and impeller");
   cp->add_option("--set", cpl_opt.cfg.overrides, "Override a case key, KEY=VALUE; repeatable")
       ->allow_extra_args(false);
   cp->add_option("--steps", cpl_opt.cfg.steps, "Timed steps")->capture_default_str();
@@ -143,7 +145,9 @@ void register_bench(CLI::App& app, Action& action) {
       const auto figures = coupling::run_coupled_benchmark(o.cfg);
       report_figures("lbmix bench coupled", figures, o.json,
                      {{"benchmark", "coupled"},
-                      {"case", o.cfg.case_file.empty() ? "dense_periodic_box" : o.cfg.case_file}});
+                      {"case", !o.cfg.tank.empty()       ? "tank " + o.cfg.tank
+                               : o.cfg.case_file.empty() ? std::string("dense_periodic_box")
+                                                         : o.cfg.case_file}});
       return 0;
     };
   });

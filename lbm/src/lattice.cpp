@@ -3,7 +3,9 @@
 #include "collision.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <omp.h>
+#include <stdexcept>
 #include <vector>
 
 namespace lbmix::lbm {
@@ -199,20 +201,32 @@ void Lattice<Real>::fill_force(std::array<double, 3> value) {
 
 template <class Real>
 void Lattice<Real>::step() {
+  step_impl(nullptr);
+}
+
+template <class Real>
+void Lattice<Real>::step(const VelocitySample& sample) {
+  if (!sample.mask)
+    throw std::invalid_argument("Lattice::step: the velocity sample needs a mask");
+  step_impl(&sample);
+}
+
+template <class Real>
+void Lattice<Real>::step_impl(const VelocitySample* sample) {
   const bool force = cfg_.with_force, store = cfg_.store_velocity;
   switch (cfg_.collision.kind) {
   case CollisionKind::BGK:
   case CollisionKind::TRT:
     if (force)
-      store ? run_step<detail::Trt, true, true>() : run_step<detail::Trt, true, false>();
+      store ? run_step<detail::Trt, true, true>(sample) : run_step<detail::Trt, true, false>(sample);
     else
-      store ? run_step<detail::Trt, false, true>() : run_step<detail::Trt, false, false>();
+      store ? run_step<detail::Trt, false, true>(sample) : run_step<detail::Trt, false, false>(sample);
     break;
   case CollisionKind::MRT:
     if (force)
-      store ? run_step<detail::Mrt, true, true>() : run_step<detail::Mrt, true, false>();
+      store ? run_step<detail::Mrt, true, true>(sample) : run_step<detail::Mrt, true, false>(sample);
     else
-      store ? run_step<detail::Mrt, false, true>() : run_step<detail::Mrt, false, false>();
+      store ? run_step<detail::Mrt, false, true>(sample) : run_step<detail::Mrt, false, false>(sample);
     break;
   }
   ++time_;
@@ -220,7 +234,7 @@ void Lattice<Real>::step() {
 
 template <class Real>
 template <class Op, bool Force, bool StoreU>
-void Lattice<Real>::run_step() {
+void Lattice<Real>::run_step(const VelocitySample* sample) {
   const auto params = detail::make_params<Real>(cfg_.collision);
   const Geometry geo = make_geometry<Real>(cfg_, stride_);
   const int nx = cfg_.size[0], ny = cfg_.size[1], nz = cfg_.size[2];
@@ -233,59 +247,110 @@ void Lattice<Real>::run_step() {
   Real* uy = StoreU ? velocity_[1].data() : nullptr;
   Real* uz = StoreU ? velocity_[2].data() : nullptr;
 
+  auto row_step = [&](int y, int z) {
+    const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
+    const Real* rfx = Force ? fx + row : nullptr;
+    const Real* rfy = Force ? fy + row : nullptr;
+    const Real* rfz = Force ? fz + row : nullptr;
+    Real* rux = StoreU ? ux + row : nullptr;
+    Real* ruy = StoreU ? uy + row : nullptr;
+    Real* ruz = StoreU ? uz + row : nullptr;
+    std::ptrdiff_t so[Q], wo[Q];
+    Real sa[Q], wa[Q];
+    if (even) {
+      // Local step: read slot i, write slot opposite(i) of the same cell.
+      for (int i = 0; i < Q; ++i) {
+        so[i] = std::ptrdiff_t(i * stride_);
+        wo[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
+        sa[i] = wa[i] = Real(0);
+      }
+      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, 0, nx, rfx, rfy, rfz, rux, ruy, ruz,
+                                               params);
+      return;
+    }
+    // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
+    // interior cells share one link pattern per row.
+    auto segment = [&](int x0, int x1) {
+      const int p[3] = {x0, y, z};
+      for (int i = 0; i < Q; ++i) {
+        const Link r = geo.read(p, i), w = geo.write(p, i);
+        so[i] = r.offset - row - x0;
+        wo[i] = w.offset - row - x0;
+        sa[i] = Real(r.add);
+        wa[i] = Real(w.add);
+      }
+      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, x0, x1, rfx, rfy, rfz, rux, ruy, ruz,
+                                               params);
+    };
+    if (nx <= 2) {
+      for (int x = 0; x < nx; ++x)
+        segment(x, x + 1);
+    } else {
+      segment(0, 1);
+      segment(1, nx - 1);
+      segment(nx - 1, nx);
+    }
+  };
+
   // Small lattices run on one thread: the region's start and barrier cost more than the work.
   const bool parallel = n_ > 32768;
+  const int threads = parallel ? omp_get_max_threads() : 1;
+  // Sampling in the step needs blocks of planes a few planes thick; otherwise sample afterwards.
+  const bool fused = sample && nz >= 4 * threads;
+  if (!fused) {
 #pragma omp parallel for collapse(2) schedule(static) if (parallel)
-  for (int z = 0; z < nz; ++z)
-    for (int y = 0; y < ny; ++y) {
-      const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
-      const Real* rfx = Force ? fx + row : nullptr;
-      const Real* rfy = Force ? fy + row : nullptr;
-      const Real* rfz = Force ? fz + row : nullptr;
-      Real* rux = StoreU ? ux + row : nullptr;
-      Real* ruy = StoreU ? uy + row : nullptr;
-      Real* ruz = StoreU ? uz + row : nullptr;
-      std::ptrdiff_t so[Q], wo[Q];
-      Real sa[Q], wa[Q];
-      if (even) {
-        // Local step: read slot i, write slot opposite(i) of the same cell.
-        for (int i = 0; i < Q; ++i) {
-          so[i] = std::ptrdiff_t(i * stride_);
-          wo[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
-          sa[i] = wa[i] = Real(0);
-        }
-        collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, 0, nx, rfx, rfy, rfz, rux, ruy, ruz,
-                                                 params);
-        continue;
-      }
-      // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
-      // interior cells share one link pattern per row.
-      auto segment = [&](int x0, int x1) {
-        const int p[3] = {x0, y, z};
-        for (int i = 0; i < Q; ++i) {
-          const Link r = geo.read(p, i), w = geo.write(p, i);
-          so[i] = r.offset - row - x0;
-          wo[i] = w.offset - row - x0;
-          sa[i] = Real(r.add);
-          wa[i] = Real(w.add);
-        }
-        collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, x0, x1, rfx, rfy, rfz, rux, ruy,
-                                                 ruz, params);
-      };
-      if (nx <= 2) {
-        for (int x = 0; x < nx; ++x)
-          segment(x, x + 1);
-      } else {
-        segment(0, 1);
-        segment(1, nx - 1);
-        segment(nx - 1, nx);
-      }
+    for (int z = 0; z < nz; ++z)
+      for (int y = 0; y < ny; ++y)
+        row_step(y, z);
+    if (sample) {
+      const bool even_after = !even;
+#pragma omp parallel for collapse(2) schedule(static) if (parallel)
+      for (int z = 0; z < nz; ++z)
+        for (int y = 0; y < ny; ++y)
+          sample_row(y, z, even_after, sample->mask, sample->force_weight, &sample->force, nullptr,
+                     velocity_[0].data(), velocity_[1].data(), velocity_[2].data());
     }
+    return;
+  }
+  // A step touches the planes z - 1 .. z + 1 of a cell (the odd step reads and writes the
+  // neighbours; after the even step the populations arriving at a cell sit in its neighbours), so
+  // plane z is final once planes z - 1 .. z + 1 are done and nobody touches it again: inside a
+  // thread's block [z0, z1) plane z - 1 is sampled right after plane z, the two end planes (which
+  // the neighbouring blocks touch) after the barrier.
+  const bool even_after = !even;
+  Real* vx = velocity_[0].data();
+  Real* vy = velocity_[1].data();
+  Real* vz = velocity_[2].data();
+  auto sample_plane = [&](int z) {
+    for (int y = 0; y < ny; ++y)
+      sample_row(y, z, even_after, sample->mask, sample->force_weight, &sample->force, nullptr, vx, vy, vz);
+  };
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num(), T = omp_get_num_threads();
+    const int z0 = int(std::int64_t(nz) * t / T), z1 = int(std::int64_t(nz) * (t + 1) / T);
+    for (int z = z0; z < z1; ++z) {
+      for (int y = 0; y < ny; ++y)
+        row_step(y, z);
+      if (z - 1 > z0)
+        sample_plane(z - 1);
+    }
+#pragma omp barrier
+    if (z1 > z0)
+      sample_plane(z0);
+    if (z1 - 1 > z0)
+      sample_plane(z1 - 1);
+  }
 }
 
 template <class Real>
 void Lattice<Real>::populations(std::size_t idx, Real (&f)[Q]) const {
-  if (time_ % 2 == 0) {
+  populations_at(idx, f, time_ % 2 == 0);
+}
+
+template <class Real>
+void Lattice<Real>::populations_at(std::size_t idx, Real (&f)[Q], bool even) const {
+  if (even) {
     for (int i = 0; i < Q; ++i)
       f[i] = f_[i * stride_ + idx];
     return;
@@ -353,10 +418,26 @@ template <class Real>
 void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask,
                                         double force_weight) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
+  const bool even = time_ % 2 == 0;
+#pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      sample_row(y, z, even, mask, force_weight, nullptr, rho, ux, uy, uz);
+}
+
+template <class Real>
+void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask, double force_weight,
+                               const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy,
+                               Real* uz) const {
+  const int ny = cfg_.size[1], nz = cfg_.size[2];
   const Real extra = Real(force_weight - 0.5);
+  const bool force = cfg_.with_force || const_force;
+  const Real cf[3] = {const_force ? Real((*const_force)[0]) : Real(0),
+                      const_force ? Real((*const_force)[1]) : Real(0),
+                      const_force ? Real((*const_force)[2]) : Real(0)};
+  auto force_at = [&](int a, std::size_t idx) { return const_force ? cf[a] : force_[a][idx]; };
   // Where the populations of an interior cell sit (populations(): slot i of the cell itself at
   // even time, slot opposite(i) of the neighbour at -c_i at odd time), once for all cells.
-  const bool even = time_ % 2 == 0;
   std::ptrdiff_t slot[Q];
   for (int i = 0; i < Q; ++i) {
     const std::ptrdiff_t off =
@@ -364,92 +445,104 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
     slot[i] = even ? std::ptrdiff_t(i) * std::ptrdiff_t(stride_)
                    : std::ptrdiff_t(d3q19::opposite[i]) * std::ptrdiff_t(stride_) - off;
   }
-  // One cell on a face at odd time, through populations() and its boundary rules.
+  // One cell on a face at odd time, through populations() and its boundary rules (the sums of
+  // macroscopic()).
   auto cell = [&](std::size_t idx) {
-    const Macroscopic<Real> m = macroscopic(idx);
+    Real f[Q];
+    populations_at(idx, f, even);
+    Real F[3] = {0, 0, 0};
+    if (force)
+      for (int a = 0; a < 3; ++a)
+        F[a] = force_at(a, idx);
+    Macroscopic<Real> m{};
+    detail::moments(f, F[0], F[1], F[2], m.rho, m.u[0], m.u[1], m.u[2]);
     if (rho)
       rho[idx] = m.rho;
     Real u[3] = {m.u[0], m.u[1], m.u[2]};
-    if (cfg_.with_force && extra != Real(0))
+    if (force && extra != Real(0))
       for (int a = 0; a < 3; ++a)
-        u[a] += extra * force_[a][idx] / m.rho;
+        u[a] += extra * F[a] / m.rho;
     ux[idx] = u[0];
     uy[idx] = u[1];
     uz[idx] = u[2];
   };
-  // A span of interior cells [idx, idx + len), direction by direction over the span (vectorised);
-  // per cell the same sums in the same order as detail::moments, so the same bits as macroscopic().
-  auto span = [&](std::size_t idx, std::size_t len) {
-    constexpr std::size_t B = 64;
-    Real r[B], jx[B], jy[B], jz[B];
-    for (std::size_t s0 = 0; s0 < len; s0 += B) {
-      const std::size_t nb = std::min(B, len - s0), i0 = idx + s0;
-      for (std::size_t k = 0; k < nb; ++k)
-        r[k] = jx[k] = jy[k] = jz[k] = Real(0);
-      for (int i = 0; i < Q; ++i) {
-        const Real* p = f_.data() + std::ptrdiff_t(i0) + slot[i];
-        const Real cx = Real(d3q19::c[i][0]), cy = Real(d3q19::c[i][1]), cz = Real(d3q19::c[i][2]);
+  // A span of interior cells [idx, idx + len), vectorised over the cells; per cell the sums of
+  // detail::moments in its order, so the same bits as macroscopic().
+  const Real* fd = f_.data();
+  auto span_with = [&]<bool ConstF>(std::size_t idx, std::size_t len) {
+    const Real* Fx = ConstF ? nullptr : force_[0].data();
+    const Real* Fy = ConstF ? nullptr : force_[1].data();
+    const Real* Fz = ConstF ? nullptr : force_[2].data();
+    const std::size_t end = idx + len;
 #pragma omp simd
-        for (std::size_t k = 0; k < nb; ++k) {
-          r[k] += p[k];
-          jx[k] += cx * p[k];
-          jy[k] += cy * p[k];
-          jz[k] += cz * p[k];
-        }
+    for (std::size_t c = idx; c < end; ++c) {
+      Real r = 0, jx = 0, jy = 0, jz = 0;
+#pragma GCC unroll 19
+      for (int i = 0; i < Q; ++i) {
+        const Real p = fd[std::ptrdiff_t(c) + slot[i]];
+        r += p;
+        jx += Real(d3q19::c[i][0]) * p;
+        jy += Real(d3q19::c[i][1]) * p;
+        jz += Real(d3q19::c[i][2]) * p;
       }
-      const bool force = cfg_.with_force;
-      const Real* Fx = force ? force_[0].data() + i0 : nullptr;
-      const Real* Fy = force ? force_[1].data() + i0 : nullptr;
-      const Real* Fz = force ? force_[2].data() + i0 : nullptr;
-      for (std::size_t k = 0; k < nb; ++k) {
-        const Real fx = force ? Fx[k] : Real(0), fy = force ? Fy[k] : Real(0), fz = force ? Fz[k] : Real(0);
-        const Real inv = Real(1) / r[k];
-        Real u0 = (jx[k] + Real(0.5) * fx) * inv, u1 = (jy[k] + Real(0.5) * fy) * inv,
-             u2 = (jz[k] + Real(0.5) * fz) * inv;
-        if (force && extra != Real(0)) {
-          u0 += extra * fx / r[k];
-          u1 += extra * fy / r[k];
-          u2 += extra * fz / r[k];
-        }
-        if (rho)
-          rho[i0 + k] = r[k];
-        ux[i0 + k] = u0;
-        uy[i0 + k] = u1;
-        uz[i0 + k] = u2;
+      Real fx = Real(0), fy = Real(0), fz = Real(0);
+      if (ConstF) {
+        fx = cf[0];
+        fy = cf[1];
+        fz = cf[2];
+      } else if (force) {
+        fx = Fx[c];
+        fy = Fy[c];
+        fz = Fz[c];
       }
+      const Real inv = Real(1) / r;
+      Real u0 = (jx + Real(0.5) * fx) * inv, u1 = (jy + Real(0.5) * fy) * inv,
+           u2 = (jz + Real(0.5) * fz) * inv;
+      if (force && extra != Real(0)) {
+        u0 += extra * fx / r;
+        u1 += extra * fy / r;
+        u2 += extra * fz / r;
+      }
+      if (rho)
+        rho[c] = r;
+      ux[c] = u0;
+      uy[c] = u1;
+      uz[c] = u2;
     }
   };
-#pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
-  for (int z = 0; z < nz; ++z)
-    for (int y = 0; y < ny; ++y) {
-      const std::size_t row = index(0, y, z);
-      const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
-      std::size_t x = 0;
-      while (x < nx_) {
-        if (!mask[row + x]) {
-          ++x;
-          continue;
-        }
-        std::size_t x1 = x;
-        while (x1 < nx_ && mask[row + x1])
-          ++x1;
-        if (!interior_row) {
-          for (; x < x1; ++x)
-            cell(row + x);
-          continue;
-        }
-        // At odd time the first and last cells of the row are on x faces.
-        const std::size_t lo = even ? x : std::max<std::size_t>(x, 1);
-        const std::size_t hi = even ? x1 : std::min(x1, nx_ - 1);
-        for (std::size_t c = x; c < lo; ++c)
-          cell(row + c);
-        if (lo < hi)
-          span(row + lo, hi - lo);
-        for (std::size_t c = std::max(hi, lo); c < x1; ++c)
-          cell(row + c);
-        x = x1;
-      }
+  auto span = [&](std::size_t idx, std::size_t len) {
+    if (const_force)
+      span_with.template operator()<true>(idx, len);
+    else
+      span_with.template operator()<false>(idx, len);
+  };
+  const std::size_t row = index(0, y, z);
+  const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
+  std::size_t x = 0;
+  while (x < nx_) {
+    if (!mask[row + x]) {
+      ++x;
+      continue;
     }
+    std::size_t x1 = x;
+    while (x1 < nx_ && mask[row + x1])
+      ++x1;
+    if (!interior_row) {
+      for (; x < x1; ++x)
+        cell(row + x);
+      continue;
+    }
+    // At odd time the first and last cells of the row are on x faces.
+    const std::size_t lo = even ? x : std::max<std::size_t>(x, 1);
+    const std::size_t hi = even ? x1 : std::min(x1, nx_ - 1);
+    for (std::size_t c = x; c < lo; ++c)
+      cell(row + c);
+    if (lo < hi)
+      span(row + lo, hi - lo);
+    for (std::size_t c = std::max(hi, lo); c < x1; ++c)
+      cell(row + c);
+    x = x1;
+  }
 }
 
 namespace {

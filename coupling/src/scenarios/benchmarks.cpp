@@ -2,11 +2,13 @@
 
 #include "coupling/errors.hpp"
 #include "coupling/scenarios/box.hpp"
+#include "coupling/scenarios/tank.hpp"
 #include "coupling/step/stages.hpp"
 #include "dense_box_case.hpp"
 
 #include <chrono>
 #include <fmt/format.h>
+#include <functional>
 #include <omp.h>
 
 namespace lbmix::coupling {
@@ -15,13 +17,13 @@ namespace {
 
 struct Timing {
   double step_s = 0, fluid_s = 0, ibm_s = 0, particles_s = 0;
+  double fluid_only_s = 0; // one plain Lattice::step of the same lattice (no IB sampling)
   std::vector<std::pair<std::string, double>> stages;
 };
 
-Timing time_steps(const CaseConfig& c, int warmup, int steps, std::ostream* log) {
-  CaseConfig cc = c;
-  complete_case(cc, log);
-  SystemState state = make_state(cc.suspension, cc.spheres);
+// Times `steps` coupled steps after `warmup` ones, then as many plain fluid steps of the same
+// lattice (populations and force field as the coupled steps left them).
+Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) {
   TimeStep step = make_coupled_step(state);
   for (int k = 0; k < warmup; ++k)
     step.advance(state);
@@ -44,6 +46,13 @@ Timing time_steps(const CaseConfig& c, int warmup, int steps, std::ostream* log)
     t.stages.emplace_back(timed.timers().name(k), timed.timers().seconds(k) - before[k]);
   if (log)
     timed.timers().print(*log);
+  const auto t1 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k)
+    state.fluid->step();
+  t.fluid_only_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() / steps;
+  if (log)
+    *log << fmt::format("fluid only (the same lattice, {} plain steps): {:.4f} ms per step\n", steps,
+                        1e3 * t.fluid_only_s);
   return t;
 }
 
@@ -53,14 +62,36 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
   if (cfg.steps < 1 || cfg.warmup < 0)
     throw InputError(
         fmt::format("--steps = {}, --warmup = {}; accepted: steps >= 1, warmup >= 0", cfg.steps, cfg.warmup));
-  const CaseConfig c =
-      cfg.case_file.empty()
-          ? read_case_string(detail::dense_box_case, "dense_periodic_box (built in)", cfg.overrides)
-          : read_case_file(cfg.case_file, cfg.overrides);
+  if (!cfg.tank.empty() && !cfg.case_file.empty())
+    throw InputError("--case and --tank: give one of them");
   const int threads = cfg.threads > 0 ? cfg.threads : omp_get_max_threads();
   std::vector<std::pair<std::string, double>> out;
-  const double cells =
-      double(c.suspension.lattice.size[0]) * c.suspension.lattice.size[1] * c.suspension.lattice.size[2];
+  // The state of the benchmarked case, built anew for each timing.
+  std::function<SystemState()> make;
+  std::string name;
+  if (!cfg.tank.empty()) {
+    const TankConfig tc = read_tank(cfg.tank, cfg.overrides);
+    const TankGeometry g = tank_geometry(tc);
+    if (cfg.log)
+      print_tank_setup(*cfg.log, tc, g);
+    name = "tank " + (tc.preset.empty() ? tc.source : tc.preset);
+    make = [tc, g, log = cfg.log]() { return make_tank_state(tc, g, log).state; };
+  } else {
+    const CaseConfig c =
+        cfg.case_file.empty()
+            ? read_case_string(detail::dense_box_case, "dense_periodic_box (built in)", cfg.overrides)
+            : read_case_file(cfg.case_file, cfg.overrides);
+    name = cfg.case_file.empty() ? "dense_periodic_box" : cfg.case_file;
+    make = [c, log = cfg.log]() {
+      CaseConfig cc = c;
+      complete_case(cc, log);
+      return make_state(cc.suspension, cc.spheres);
+    };
+  }
+  omp_set_num_threads(threads);
+  SystemState first = make();
+  const double cells = double(first.fluid->cells());
+  const double spheres = double(first.spheres.size()), markers = double(first.markers.size());
   auto add = [&](const std::string& suffix, const Timing& t) {
     out.emplace_back("step_wall_s" + suffix, t.step_s);
     for (const auto& [name, sec] : t.stages)
@@ -69,18 +100,22 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
     out.emplace_back("time_fluid_s" + suffix, t.fluid_s);
     out.emplace_back("time_ibm_s" + suffix, t.ibm_s);
     out.emplace_back("time_particles_s" + suffix, t.particles_s);
-    out.emplace_back("ibm_particles_over_fluid" + suffix, (t.ibm_s + t.particles_s) / t.fluid_s);
+    out.emplace_back("time_fluid_only_s" + suffix, t.fluid_only_s * double(cfg.steps));
+    // Everything the coupling adds to a step (sampling u* in the fluid step, the IB forcing, the
+    // loads, the particles) over the fluid alone, and the whole step over the fluid alone.
+    out.emplace_back("ibm_particles_over_fluid" + suffix, (t.step_s - t.fluid_only_s) / t.fluid_only_s);
+    out.emplace_back("step_over_fluid_only" + suffix, t.step_s / t.fluid_only_s);
     out.emplace_back("mlups" + suffix, cells / t.step_s / 1e6);
   };
   out.emplace_back("cells", cells);
-  out.emplace_back("spheres", double(c.spheres.size()));
+  out.emplace_back("spheres", spheres);
+  out.emplace_back("markers", markers);
   out.emplace_back("threads", double(threads));
   out.emplace_back("timed_steps", double(cfg.steps));
-  omp_set_num_threads(threads);
   if (cfg.log)
-    *cfg.log << fmt::format("coupled step, {} threads: {} warm-up + {} timed steps\n", threads, cfg.warmup,
-                            cfg.steps);
-  const Timing tn = time_steps(c, cfg.warmup, cfg.steps, cfg.log);
+    *cfg.log << fmt::format("coupled step of {}, {} threads: {} warm-up + {} timed steps\n", name, threads,
+                            cfg.warmup, cfg.steps);
+  const Timing tn = time_steps(first, cfg.warmup, cfg.steps, cfg.log);
   add("", tn);
   if (cfg.thread_scan) {
     if (threads == 1) {
@@ -90,7 +125,8 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
       omp_set_num_threads(1);
       if (cfg.log)
         *cfg.log << "the same at 1 thread:\n";
-      const Timing t1 = time_steps(c, cfg.warmup, cfg.steps, cfg.log);
+      SystemState again = make();
+      const Timing t1 = time_steps(again, cfg.warmup, cfg.steps, cfg.log);
       omp_set_num_threads(threads);
       add("_t1", t1);
       out.emplace_back("speedup_step", t1.step_s / tn.step_s);

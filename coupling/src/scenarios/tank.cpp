@@ -186,6 +186,8 @@ double schiller_naumann_terminal_velocity(double a, double density_ratio, double
   return std::sqrt(lo * hi);
 }
 
+} // namespace
+
 void print_tank_setup(std::ostream& os, const TankConfig& c, const TankGeometry& g) {
   os << fmt::format("lbmix tank: {} (preset {})\n", c.source, c.preset);
   if (c.preset == "demo")
@@ -242,7 +244,7 @@ void print_tank_setup(std::ostream& os, const TankConfig& c, const TankGeometry&
       g.zwietering_shields, g.zwietering_speed_ratio);
 }
 
-} // namespace
+namespace {} // namespace
 
 std::vector<std::string> tank_presets() {
   return {"base", "theta6", "theta12", "theta48", "theta96", "bidensity", "bisize", "demo"};
@@ -455,16 +457,8 @@ SurfaceQuery impeller_surface(const ibm::PitchedBladeTurbine& geometry, double m
 
 } // namespace
 
-TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
-  TankConfig c = c_in;
-  if (o.revolutions) {
-    c.revolutions = *o.revolutions;
-    c.run.steps = std::llround(c.revolutions * tank_geometry(c).steps_per_revolution);
-  }
-  const TankGeometry g = tank_geometry(c);
-  if (o.log)
-    print_tank_setup(*o.log, c, g);
-
+TankState make_tank_state(const TankConfig& c, const TankGeometry& g, std::ostream* log) {
+  TankState ts;
   SuspensionConfig sc = c.suspension;
   sc.lattice.size = {g.width, g.width, g.height};
   sc.lattice.boundaries = lbm::Boundaries::all_walls();
@@ -478,6 +472,7 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
     markers += std::size_t(g.spheres_per_kind[k]) *
                std::size_t(ibm::sphere_marker_count(g.radius_per_kind[k], sc.marker_spacing));
   const auto impeller_markers = ibm::pitched_blade_turbine_markers(g.impeller, sc.marker_spacing);
+  ts.impeller_markers = impeller_markers.size();
   markers += impeller_markers.size();
   check_memory(sc, std::size_t(c.spheres), markers); // before calibrations and the bed take time
 
@@ -495,7 +490,7 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
     key.marker_spacing = sc.marker_spacing;
     key.forcing_iterations = sc.forcing_iterations;
     key.collision = sc.lattice.collision.kind;
-    input_radius.push_back(calibrated_input_radius(key, o.log));
+    input_radius.push_back(calibrated_input_radius(key, log));
   }
 
   // The start: a random bed on the floor (particles/bed_generator.hpp), the liquid at rest.
@@ -511,7 +506,7 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
                                                double(g.spheres_per_kind[k]) / double(c.spheres), int(k)});
     bc.seed = c.bed_seed;
     bc.model = particles::CollisionModel{0.5, sc.collision.friction};
-    bc.log = o.log;
+    bc.log = log;
     particles::BedResult bed;
     try {
       bed = particles::generate_bed(bc);
@@ -525,10 +520,10 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
           fmt::format("tank.spheres = {}: the bed's highest sphere top ({:.4g} above the floor) reaches the "
                       "impeller's lower edge ({:.4g}); accepted: fewer spheres",
                       c.spheres, bed.max_top, impeller_bottom));
-    if (o.log)
-      *o.log << fmt::format("  bed: {} spheres, {:.3g} a0 thick (highest top {:.3g} a0), packing {:.3f}\n",
-                            bed.spheres.size(), bed.bed_height / g.a0, bed.max_top / g.a0,
-                            bed.packing_fraction);
+    if (log)
+      *log << fmt::format("  bed: {} spheres, {:.3g} a0 thick (highest top {:.3g} a0), packing {:.3f}\n",
+                          bed.spheres.size(), bed.bed_height / g.a0, bed.max_top / g.a0,
+                          bed.packing_fraction);
     for (std::size_t i = 0; i < bed.spheres.size(); ++i) {
       SphereInit s;
       s.position = bed.spheres.position[i];
@@ -551,7 +546,23 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
   for (double a : g.radius_per_kind)
     a_max = std::max(a_max, a);
   imp.surface = impeller_surface(g.impeller, a_max + 1.0);
-  SystemState state = make_state(sc, spheres, {imp});
+  ts.state = make_state(sc, spheres, {imp});
+  return ts;
+}
+
+TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
+  TankConfig c = c_in;
+  if (o.revolutions) {
+    c.revolutions = *o.revolutions;
+    c.run.steps = std::llround(c.revolutions * tank_geometry(c).steps_per_revolution);
+  }
+  const TankGeometry g = tank_geometry(c);
+  if (o.log)
+    print_tank_setup(*o.log, c, g);
+
+  TankState ts = make_tank_state(c, g, o.log);
+  SystemState& state = ts.state;
+  const auto& impeller_markers = ts.impeller_markers;
   const std::size_t impeller_body = state.body_count() - 1;
   TimeStep step = make_coupled_step(state);
   const std::string identity = case_identity(c.resolved_toml);
@@ -589,7 +600,7 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
   if (o.log) {
     step.describe(*o.log);
     *o.log << fmt::format("  {} markers ({} on the impeller); {} steps = {:.4g} revolutions into {}\n",
-                          state.bodies.marker_count(), impeller_markers.size(), c.run.steps,
+                          state.bodies.marker_count(), impeller_markers, c.run.steps,
                           double(c.run.steps) * rps, folder->path().string());
     if (o.resume)
       *o.log << fmt::format("  resumed from {} at step {} (tN = {:.4g})\n", checkpoint_file.string(),
@@ -614,7 +625,7 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
   json.set("cells", static_cast<long long>(state.fluid->cells()));
   json.set("impeller_diameter", g.impeller_diameter);
   json.set("impeller_volume_over_L3", g.impeller_volume / std::pow(double(g.width), 3));
-  json.set("impeller_markers", static_cast<long long>(impeller_markers.size()));
+  json.set("impeller_markers", static_cast<long long>(impeller_markers));
   json.set("markers", static_cast<long long>(state.bodies.marker_count()));
   json.set("tip_speed", g.tip_speed);
   json.set("tau", g.tau);

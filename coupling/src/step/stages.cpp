@@ -62,14 +62,116 @@ void for_box_rows(const lbm::Lattice<double>& lat, const std::array<int, 6>& b, 
 }
 
 // ---------------------------------------------------------------------------------------------
+// Supports of the IB forcing (IbSupports). The fluid stage plans the coming forcing's supports
+// before its step, so that the step itself can sample u* there (lbm::Lattice::VelocitySample);
+// the forcing then resets the last forcing's force and adopts them.
+
+// The coming forcing's supports at the bodies' current poses (markers posed) into sup.next, and
+// the mask moved from the last supports to them. The last forcing's force stays (the fluid step
+// still uses it) until adopt_supports.
+void plan_supports(SystemState& s) {
+  auto& lat = *s.fluid;
+  auto& sup = s.supports;
+  for (const auto& r : sup.runs)
+    std::fill_n(sup.mask.begin() + std::ptrdiff_t(r.cell), r.count, std::uint8_t(0));
+  for (const auto idx : sup.body_cells)
+    sup.mask[idx] = 0;
+  auto& next = sup.next;
+  next.sphere_box.clear();
+  next.sphere_ball.clear();
+  next.runs.clear();
+  next.run_begin.assign(1, 0);
+  next.body_cells.clear();
+  sup.planned_step = s.step;
+
+  const auto n = lat.size();
+  const double reach = ibm::kernel_half_width(s.config.kernel) + 1.0;
+  for (std::size_t i = 0; i < s.spheres.size(); ++i) {
+    std::array<int, 6> b{};
+    for (int a = 0; a < 3; ++a) {
+      const double c = s.spheres.position[i][a], r = s.input_radius[i] + reach;
+      int lo = int(std::floor(c - r)), hi = int(std::ceil(c + r));
+      if (!s.box.periodic[a]) {
+        lo = std::max(lo, 0);
+        hi = std::min(hi, n[a] - 1);
+      } else if (hi - lo + 1 > n[a]) {
+        lo = 0;
+        hi = n[a] - 1;
+      }
+      b[2 * a] = lo;
+      b[2 * a + 1] = hi;
+    }
+    next.sphere_box.push_back(b);
+    const double h = ibm::kernel_half_width(s.config.kernel);
+    const std::array<double, 4> ball{
+        s.spheres.position[i][0], s.spheres.position[i][1], s.spheres.position[i][2],
+        std::max(s.spheres.radius[i] + 0.5, s.input_radius[i] + h * std::sqrt(3.0)) + 1e-9};
+    next.sphere_ball.push_back(ball);
+    ball_runs(n, {s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]}, b, ball, next.runs);
+    next.run_begin.push_back(next.runs.size());
+    for (std::size_t r = next.run_begin[i]; r < next.runs.size(); ++r)
+      std::fill_n(sup.mask.begin() + std::ptrdiff_t(next.runs[r].cell), next.runs[r].count, std::uint8_t(1));
+  }
+  // Other bodies (the impeller): the stencil cells of their posed markers, with the stencils the
+  // transfer itself uses (so that no cell the forcing reads or writes is left unmarked).
+  const std::size_t first_other = s.spheres.size();
+  if (first_other == s.body_count())
+    return;
+  const int w = ibm::kernel_width(s.config.kernel);
+  const std::array<bool, 3> periodic{s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]};
+  const std::size_t m_end = s.markers.size();
+  for (std::size_t m = s.bodies.marker_begin[first_other]; m < m_end; ++m) {
+    ibm::AxisStencil st[3];
+    for (int a = 0; a < 3; ++a)
+      st[a] = ibm::make_axis_stencil(s.config.kernel, s.markers.position[a][m], n[a], periodic[a]);
+    for (int k = 0; k < w; ++k)
+      for (int j = 0; j < w; ++j)
+        for (int i = 0; i < w; ++i) {
+          const std::size_t idx = lat.index(st[0].node[i], st[1].node[j], st[2].node[k]);
+          if (!sup.mask[idx]) {
+            sup.mask[idx] = 1;
+            next.body_cells.push_back(idx);
+          }
+        }
+  }
+}
+
+// Undoes the last forcing: its force lived only inside its supports (spreading never leaves a
+// body's support), so resetting them to the body force clears it. Then the planned supports
+// become the current ones.
+void adopt_supports(SystemState& s) {
+  auto& lat = *s.fluid;
+  auto& sup = s.supports;
+  const auto& bf = s.config.body_force;
+  for (const auto& r : sup.runs)
+    for (int a = 0; a < 3; ++a)
+      std::fill_n(lat.force(a) + r.cell, r.count, bf[a]);
+  for (const auto idx : sup.body_cells)
+    for (int a = 0; a < 3; ++a)
+      lat.force(a)[idx] = bf[a];
+  std::swap(static_cast<IbSupportCells&>(sup), sup.next);
+}
+
+// ---------------------------------------------------------------------------------------------
 class FluidStage final : public Stage {
 public:
   const StageInfo& info() const override { return info_; }
-  void run(SystemState& s, StepReport&) override { s.fluid->step(); }
+  void run(SystemState& s, StepReport&) override {
+    if (s.body_count() == 0) {
+      s.fluid->step();
+      return;
+    }
+    // u* = (sum c f + F_body)/rho at the coming supports, where the forcing will have reset the
+    // force to the body force: the velocity the collision after this step produces (stages.hpp).
+    ibm::pose_markers(s.bodies, s.markers);
+    plan_supports(s);
+    s.fluid->step({s.supports.mask.data(), s.config.body_force, 1.0});
+  }
 
 private:
-  StageInfo info_{"fluid", "fluid", "populations, force density",
-                  "populations (one collide-and-stream, Guo forcing, half-way bounce-back walls)"};
+  StageInfo info_{"fluid", "fluid", "populations, force density, body poses, last step's supports",
+                  "populations (one collide-and-stream, Guo forcing, half-way bounce-back walls); the "
+                  "coming IB supports and u* there"};
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -80,12 +182,18 @@ public:
   void run(SystemState& s, StepReport& rep) override {
     if (s.body_count() == 0)
       return;
-    ibm::pose_markers(s.bodies, s.markers);
-    mark_supports(s);
     auto& lat = *s.fluid;
-    // u* = (sum c f + F)/rho at the support cells: the velocity after the coming collision (stages.hpp).
-    lat.compute_macroscopic(nullptr, lat.velocity(0), lat.velocity(1), lat.velocity(2),
-                            s.supports.mask.data(), 1.0);
+    // The fluid stage planned the supports and sampled u* there; without it (a stage list without
+    // the fluid stage, or a step begun elsewhere), plan and sample here, the same values.
+    const bool sampled = s.supports.planned_step == s.step;
+    if (!sampled) {
+      ibm::pose_markers(s.bodies, s.markers);
+      plan_supports(s);
+    }
+    adopt_supports(s);
+    if (!sampled)
+      lat.compute_macroscopic(nullptr, lat.velocity(0), lat.velocity(1), lat.velocity(2),
+                              s.supports.mask.data(), 1.0);
     const auto g = grid_view(lat);
     ibm::ForcingConfig fc;
     fc.response = 1.0; // rho_f = 1, see stages.hpp
@@ -160,82 +268,6 @@ public:
   }
 
 private:
-  // Undo last step's marks: the IB force lived only inside them (spreading never leaves a body's
-  // support), so resetting them to the body force clears it. Then mark this step's supports.
-  void mark_supports(SystemState& s) {
-    auto& lat = *s.fluid;
-    auto& sup = s.supports;
-    const auto& bf = s.config.body_force;
-    auto reset = [&](std::size_t idx) {
-      sup.mask[idx] = 0;
-      for (int a = 0; a < 3; ++a)
-        lat.force(a)[idx] = bf[a];
-    };
-    for (const auto& r : sup.runs) {
-      std::fill_n(sup.mask.begin() + std::ptrdiff_t(r.cell), r.count, std::uint8_t(0));
-      for (int a = 0; a < 3; ++a)
-        std::fill_n(lat.force(a) + r.cell, r.count, bf[a]);
-    }
-    for (const auto idx : sup.body_cells)
-      reset(idx);
-    sup.sphere_box.clear();
-    sup.sphere_ball.clear();
-    sup.runs.clear();
-    sup.run_begin.assign(1, 0);
-    sup.body_cells.clear();
-
-    const auto n = lat.size();
-    const double reach = ibm::kernel_half_width(s.config.kernel) + 1.0;
-    for (std::size_t i = 0; i < s.spheres.size(); ++i) {
-      std::array<int, 6> b{};
-      for (int a = 0; a < 3; ++a) {
-        const double c = s.spheres.position[i][a], r = s.input_radius[i] + reach;
-        int lo = int(std::floor(c - r)), hi = int(std::ceil(c + r));
-        if (!s.box.periodic[a]) {
-          lo = std::max(lo, 0);
-          hi = std::min(hi, n[a] - 1);
-        } else if (hi - lo + 1 > n[a]) {
-          lo = 0;
-          hi = n[a] - 1;
-        }
-        b[2 * a] = lo;
-        b[2 * a + 1] = hi;
-      }
-      sup.sphere_box.push_back(b);
-      const double h = ibm::kernel_half_width(s.config.kernel);
-      const std::array<double, 4> ball{
-          s.spheres.position[i][0], s.spheres.position[i][1], s.spheres.position[i][2],
-          std::max(s.spheres.radius[i] + 0.5, s.input_radius[i] + h * std::sqrt(3.0)) + 1e-9};
-      sup.sphere_ball.push_back(ball);
-      ball_runs(n, {s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]}, b, ball, sup.runs);
-      sup.run_begin.push_back(sup.runs.size());
-      for (std::size_t r = sup.run_begin[i]; r < sup.runs.size(); ++r)
-        std::fill_n(sup.mask.begin() + std::ptrdiff_t(sup.runs[r].cell), sup.runs[r].count, std::uint8_t(1));
-    }
-    // Other bodies (the impeller): the stencil cells of their posed markers, with the stencils the
-    // transfer itself uses (so that no cell the forcing reads or writes is left unmarked).
-    const std::size_t first_other = s.spheres.size();
-    if (first_other == s.body_count())
-      return;
-    const int w = ibm::kernel_width(s.config.kernel);
-    const std::array<bool, 3> periodic{s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]};
-    const std::size_t m_end = s.markers.size();
-    for (std::size_t m = s.bodies.marker_begin[first_other]; m < m_end; ++m) {
-      ibm::AxisStencil st[3];
-      for (int a = 0; a < 3; ++a)
-        st[a] = ibm::make_axis_stencil(s.config.kernel, s.markers.position[a][m], n[a], periodic[a]);
-      for (int k = 0; k < w; ++k)
-        for (int j = 0; j < w; ++j)
-          for (int i = 0; i < w; ++i) {
-            const std::size_t idx = lat.index(st[0].node[i], st[1].node[j], st[2].node[k]);
-            if (!sup.mask[idx]) {
-              sup.mask[idx] = 1;
-              sup.body_cells.push_back(idx);
-            }
-          }
-    }
-  }
-
   // Markers [m0, m1) of `from` into `to` (all of them: position, target, area, body) or, back, the
   // forcing's results (force and interpolated velocity) into `to` from index `at`.
   static void copy_markers(const ibm::MarkerSet& from, std::size_t m0, std::size_t m1, ibm::MarkerSet& to,
@@ -348,7 +380,7 @@ private:
   // box, weighted by phi = clamp(a + 1/2 - |x - c|, 0, 1), a linear volume fraction across the
   // surface whose integral is the sphere volume to O(dx^2). Parallel over spheres, each summed in
   // a fixed order: independent of the thread count. Distances use the minimum image on periodic
-  // axes: a support box that spans a whole periodic axis was clamped to [0, n) (mark_supports), so
+  // axes: a support box that spans a whole periodic axis was clamped to [0, n) (plan_supports), so
   // its nodes are not all on the sphere's side of the box.
   static void measure_internal_momentum(SystemState& s) {
     const auto& lat = *s.fluid;

@@ -153,6 +153,7 @@ void load_state(const CheckpointReader& r, SystemState& s) {
     throw InputError("checkpoint arrays 'supports/sphere_box' and 'supports/sphere_ball' are not one box and "
                      "one ball per sphere");
   auto& sup = s.supports;
+  sup.planned_step = -1; // the coming forcing's supports are planned again
   sup.sphere_box.clear();
   sup.sphere_ball.clear();
   sup.runs.clear();

@@ -53,6 +53,20 @@ public:
   // One fused collide-and-stream step, using the current force field.
   void step();
 
+  // What step(sample) computes besides the step: at the cells whose mask byte is non-zero, the
+  // velocity (sum c f + w F)/rho of the populations after the step, with F = `force` there (the
+  // force density those cells will hold when it is used: the caller's promise), written into
+  // velocity(). Bit for bit what step() and then compute_macroscopic(nullptr, velocity..., mask, w)
+  // give with the force field equal to `force` at the masked cells; but each z plane is sampled as
+  // soon as the step has finished the planes on both sides of it, while they are still in cache
+  // (each thread walks its own block of planes; the planes at the blocks' ends after a barrier).
+  struct VelocitySample {
+    const std::uint8_t* mask = nullptr;
+    std::array<double, 3> force{0.0, 0.0, 0.0};
+    double force_weight = 0.5;
+  };
+  void step(const VelocitySample& sample);
+
   // Current populations of one cell (after streaming, as a step would read them), and their
   // density and velocity including the half-force term.
   void populations(std::size_t idx, Real (&f)[d3q19::Q]) const;
@@ -100,8 +114,15 @@ public:
 
 private:
   void first_touch();
+  void step_impl(const VelocitySample* sample);
   template <class Op, bool Force, bool StoreU>
-  void run_step();
+  void run_step(const VelocitySample* sample);
+  // populations() at the given parity of the step count (even: after an even number of steps).
+  void populations_at(std::size_t idx, Real (&f)[d3q19::Q], bool even) const;
+  // The masked velocity of compute_macroscopic over row (y, z), at parity `even`, with the force
+  // density of the field (const_force null) or the constant *const_force.
+  void sample_row(int y, int z, bool even, const std::uint8_t* mask, double force_weight,
+                  const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
 
   LatticeConfig cfg_;
   std::size_t nx_, ny_, nz_, n_;

@@ -15,9 +15,12 @@ namespace lbmix::coupling {
 
 // `lbmix bench coupled`: the coupled step of a `lbmix run` case (default: the dense periodic box of
 // the speed issue, validation/cases/dense_periodic_box.toml: 96^3 cells, 81 spheres of a = 6,
-// phi = 8.3 %, nu = 0.003), no output, `warmup` steps and then `steps` timed ones, per stage.
+// phi = 8.3 %, nu = 0.003) or a tank (a preset or a tank case file: the bed, the impeller), no
+// output, `warmup` steps and then `steps` timed ones, per stage; then as many plain fluid steps of
+// the same lattice (the fluid alone, in the same run).
 struct CoupledBenchmarkConfig {
   std::string case_file; // empty: the built-in dense box
+  std::string tank;      // a tank preset or case file instead of a `lbmix run` case
   std::vector<std::string> overrides;
   int warmup = 10;
   int steps = 40;
@@ -27,9 +30,11 @@ struct CoupledBenchmarkConfig {
 };
 
 // Figures: cells, spheres, markers, threads, step_wall_s (per timed step), time_<stage>_s and
-// time_fluid_s / time_ibm_s / time_particles_s over the timed steps, ibm_particles_over_fluid
-// ((ibm + particles)/fluid), mlups; with thread_scan the same at 1 thread (suffix _t1) and
-// speedup_step (1-thread step time over the multi-thread one).
+// time_fluid_s / time_ibm_s / time_particles_s (stage groups) and time_fluid_only_s (the plain fluid
+// steps) over the timed steps, ibm_particles_over_fluid ((step - fluid only)/fluid only: all the
+// coupling adds, the u* sampling inside the fluid stage included), step_over_fluid_only, mlups; with
+// thread_scan the same at 1 thread (suffix _t1) and speedup_step (1-thread step time over the
+// multi-thread one).
 std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledBenchmarkConfig& cfg);
 
 } // namespace lbmix::coupling

@@ -108,12 +108,23 @@ struct TankGeometry {
 // 0, a tip speed above 0.2, tau <= 0.5, a bed reaching the impeller, more spheres than fit below
 // it, ...).
 TankGeometry tank_geometry(const TankConfig& c);
+// The start-up table: the case, the lattice, the groups and the derived numbers, the physical example.
+void print_tank_setup(std::ostream& os, const TankConfig& c, const TankGeometry& g);
 
 // The presets: base, theta6, theta12, theta48, theta96, bidensity, bisize, demo.
 std::vector<std::string> tank_presets();
 // Reads a preset name or a case file (TOML, optionally `[tank] preset = "..."` to start from a
 // preset) with "key=value" overrides; InputError for an unknown preset or key.
 TankConfig read_tank(const std::string& preset_or_file, const std::vector<std::string>& overrides);
+
+// The tank's state at t = 0: the fluid at rest, the bed (particles/bed_generator.hpp) with the
+// input radii given or calibrated (cached), the impeller as a rotating body. Checks the memory
+// first. Used by run_tank and by `lbmix bench coupled --tank`.
+struct TankState {
+  SystemState state;
+  std::size_t impeller_markers = 0;
+};
+TankState make_tank_state(const TankConfig& c, const TankGeometry& g, std::ostream* log);
 
 struct TankRunOptions {
   std::filesystem::path output;

@@ -128,13 +128,20 @@ struct IbBodyInfo {
 // fluid weight phi = clamp(a + 1/2 - r, 0, 1) is not zero), inside the support box (the sphere, the
 // kernel's half width and one node per axis, which is the dense block of its forcing); stored as
 // the ball's row runs. Other bodies: the stencil cells of their markers.
-struct IbSupports {
-  std::vector<std::uint8_t> mask;                 // one byte per lattice cell
+struct IbSupportCells {
   std::vector<std::array<int, 6>> sphere_box;     // per sphere (local index): lo, hi per axis (unwrapped)
   std::vector<std::array<double, 4>> sphere_ball; // per sphere: the ball's centre and radius R
   std::vector<ibm::BlockRun> runs;                // the balls' row runs, sphere after sphere
   std::vector<std::size_t> run_begin;             // runs of sphere i: [run_begin[i], run_begin[i + 1])
   std::vector<std::size_t> body_cells;            // cells marked for non-sphere bodies
+};
+// The supports of the last IB forcing (where its force lives), and the mask: one byte per lattice
+// cell, set on the supports of the last forcing, or, once the fluid stage has planned the coming
+// forcing (`planned_step` = the step being done), on those of `next`.
+struct IbSupports : IbSupportCells {
+  std::vector<std::uint8_t> mask;
+  IbSupportCells next;
+  long long planned_step = -1;
 };
 
 // Appends the row runs of `ball` inside `box` to `out` (see IbSupports), in z, y, x order.

@@ -1,0 +1,135 @@
+// Lattice::step(VelocitySample): the velocity at the masked cells, sampled inside the step plane by
+// plane, must be bit for bit what step() followed by the masked compute_macroscopic gives, for both
+// parities, walls and periodic faces, the fused path (blocks of planes per thread) and the fallback
+// (too few planes), on one and two threads; cells outside the mask keep their velocity.
+#include "lbm/lattice.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstdint>
+#include <cstring>
+#include <random>
+#include <vector>
+
+using namespace lbmix::lbm;
+
+namespace {
+
+struct Case {
+  LatticeConfig cfg;
+  std::vector<std::uint8_t> mask;
+  std::array<double, 3> force{1e-4, -2e-4, 3e-5};
+};
+
+// Random populations near rest, a random force field that equals `force` on the mask, and a
+// mask of random balls and single cells (faces and edges included).
+void prepare(Lattice<double>& lat, const Case& c, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.02, 0.02), r(0.98, 1.02), fr(-1e-4, 1e-4);
+  for (std::size_t idx = 0; idx < lat.cells(); ++idx)
+    for (int a = 0; a < 3; ++a)
+      lat.force(a)[idx] = c.mask[idx] ? c.force[a] : fr(rng);
+  std::vector<Macroscopic<double>> m(lat.cells());
+  for (auto& v : m)
+    v = {r(rng), {u(rng), u(rng), u(rng)}};
+  lat.initialise([&](int x, int y, int z) { return m[lat.index(x, y, z)]; });
+}
+
+std::vector<std::uint8_t> random_mask(const std::array<int, 3>& n, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  const std::size_t cells = std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]);
+  std::vector<std::uint8_t> mask(cells, 0);
+  auto at = [&](int x, int y, int z) -> std::uint8_t& {
+    return mask[x + n[0] * (y + std::size_t(n[1]) * z)];
+  };
+  for (int b = 0; b < 6; ++b) {
+    const double cx = std::uniform_real_distribution<double>(0, n[0])(rng),
+                 cy = std::uniform_real_distribution<double>(0, n[1])(rng),
+                 cz = std::uniform_real_distribution<double>(0, n[2])(rng), R = 3.5;
+    for (int z = 0; z < n[2]; ++z)
+      for (int y = 0; y < n[1]; ++y)
+        for (int x = 0; x < n[0]; ++x)
+          if ((x - cx) * (x - cx) + (y - cy) * (y - cy) + (z - cz) * (z - cz) <= R * R)
+            at(x, y, z) = 1;
+  }
+  // Corners and face cells, which go through the boundary rules at odd time.
+  at(0, 0, 0) = at(n[0] - 1, n[1] - 1, n[2] - 1) = at(0, n[1] / 2, n[2] - 1) = at(n[0] - 1, 0, n[2] / 2) = 1;
+  return mask;
+}
+
+void expect_same_sample(const Case& c, int threads, int steps) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  Lattice<double> fused(c.cfg), reference(c.cfg);
+  prepare(fused, c, 7);
+  prepare(reference, c, 7);
+  const Lattice<double>::VelocitySample sample{c.mask.data(), c.force, 1.0};
+  for (int s = 0; s < steps; ++s) {
+    for (int a = 0; a < 3; ++a)
+      for (std::size_t idx = 0; idx < fused.cells(); ++idx)
+        fused.velocity(a)[idx] = reference.velocity(a)[idx] = -7.0; // a sentinel off the mask
+    fused.step(sample);
+    reference.step();
+    reference.compute_macroscopic(nullptr, reference.velocity(0), reference.velocity(1),
+                                  reference.velocity(2), c.mask.data(), 1.0);
+    std::size_t off_mask_touched = 0, differ = 0;
+    for (int a = 0; a < 3; ++a)
+      for (std::size_t idx = 0; idx < fused.cells(); ++idx) {
+        const double x = fused.velocity(a)[idx], y = reference.velocity(a)[idx];
+        if (std::memcmp(&x, &y, sizeof x) != 0)
+          ++differ;
+        if (!c.mask[idx] && x != -7.0)
+          ++off_mask_touched;
+      }
+    EXPECT_EQ(differ, 0u) << "step " << s << ", " << threads << " threads";
+    EXPECT_EQ(off_mask_touched, 0u) << "step " << s;
+    for (int slot = 0; slot < d3q19::Q; ++slot)
+      ASSERT_EQ(std::memcmp(fused.storage(slot), reference.storage(slot), fused.cells() * sizeof(double)), 0)
+          << "populations differ after step " << s;
+  }
+  omp_set_num_threads(saved);
+}
+
+Case make_case(std::array<int, 3> n, bool walls) {
+  Case c;
+  c.cfg.size = n;
+  c.cfg.with_force = true;
+  c.cfg.store_velocity = false;
+  c.cfg.collision.tau = 0.509;
+  if (walls) {
+    c.cfg.boundaries.faces[YMinus].type = c.cfg.boundaries.faces[YPlus].type = FaceType::Wall;
+    c.cfg.boundaries.faces[ZMinus].type = c.cfg.boundaries.faces[ZPlus].type = FaceType::Wall;
+    c.cfg.boundaries.faces[ZPlus].velocity = {0.01, 0.0, 0.0};
+  }
+  c.mask = random_mask(n, 11);
+  return c;
+}
+
+} // namespace
+
+// 40 x 36 x 26 = 37 440 cells: above the lattice's threshold for threads, so the fused path.
+TEST(VelocitySample, FusedEqualsStepThenMaskedMomentsPeriodic) {
+  const Case c = make_case({40, 36, 26}, false);
+  expect_same_sample(c, 1, 3);
+  expect_same_sample(c, 2, 3);
+}
+
+TEST(VelocitySample, FusedEqualsStepThenMaskedMomentsWalls) {
+  const Case c = make_case({40, 36, 26}, true);
+  expect_same_sample(c, 2, 3);
+  expect_same_sample(c, 3, 2); // blocks of 8 and 9 planes
+}
+
+// Few planes for the threads (fallback) and a small lattice (one thread).
+TEST(VelocitySample, FallbackPathsAgree) {
+  expect_same_sample(make_case({120, 60, 6}, true), 2, 2);
+  expect_same_sample(make_case({12, 10, 9}, false), 2, 2);
+}
+
+TEST(VelocitySample, NeedsAMask) {
+  LatticeConfig cfg;
+  cfg.size = {8, 8, 8};
+  Lattice<double> lat(cfg);
+  EXPECT_THROW(lat.step(Lattice<double>::VelocitySample{}), std::invalid_argument);
+}
