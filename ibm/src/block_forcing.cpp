@@ -96,17 +96,9 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
         }
       }
   }
-  // The velocity interleaved (x, y, z, 0 per node) for the sweeps: a node's three components in one
-  // 4-wide vector; back into the block at the end.
-  const std::size_t nb = b.size();
-  s.u4.resize(4 * nb);
-  double* u4 = s.u4.data();
-  for (std::size_t k = 0; k < nb; ++k) {
-    u4[4 * k] = b.u[0][k];
-    u4[4 * k + 1] = b.u[1][k];
-    u4[4 * k + 2] = b.u[2][k];
-    u4[4 * k + 3] = 0.0;
-  }
+  // The block's velocity and force, interleaved (x, y, z, 0 per node): a node's three components in
+  // one 4-wide vector.
+  double* u4 = b.u.data();
   for (std::size_t l = first; l < last; ++l)
     for (int d = 0; d < 3; ++d)
       m.force[d][l] = 0.0;
@@ -127,17 +119,76 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     }
   };
 
-  auto interpolate = [&](double& emax, double& esum) {
-    emax = 0.0;
-    esum = 0.0;
-    for (std::size_t l = 0; l < count; ++l) {
-      double acc[4] = {0.0, 0.0, 0.0, 0.0};
+  // A row of W nodes is 4 W consecutive doubles of the interleaved block: per row one weight
+  // w_z w_y times the W x weights, each repeated over the node's 4 lanes (xw).
+  constexpr int RW = 4 * W;
+  auto row_x_weights = [&](std::size_t l, double(&xw)[RW]) {
+    const double* wl = &s.w3[l * (W2 + W)];
+    for (int kx = 0; kx < W; ++kx)
+      for (int a = 0; a < 4; ++a)
+        xw[4 * kx + a] = wl[W2 + kx];
+  };
+  // base[node] += w gv over the stencil of marker l: per node the product w = (w_z w_y) w_x and one
+  // multiply-add per component, as the general path.
+  auto spread4 = [&](double* base, std::size_t l, const double(&gv)[4]) {
+    if (!rows) {
+      for_stencil(l, [&](std::uint32_t i, double wk) {
+        double* p = base + 4 * std::size_t(i);
+#pragma omp simd
+        for (int a = 0; a < 4; ++a)
+          p[a] += wk * gv[a];
+      });
+      return;
+    }
+    double xw[RW], gg[RW];
+    row_x_weights(l, xw);
+    for (int j = 0; j < RW; ++j)
+      gg[j] = gv[j % 4];
+    const double* wl = &s.w3[l * (W2 + W)];
+    const std::uint32_t* il = &s.i3[l * W2];
+    for (int r = 0; r < W2; ++r) {
+      double* p = base + 4 * std::size_t(il[r]);
+      const double wr = wl[r];
+#pragma omp simd
+      for (int j = 0; j < RW; ++j)
+        p[j] += (wr * xw[j]) * gg[j];
+    }
+  };
+  // acc = sum w u over the stencil of marker l: the rows' nodes in separate lanes, added at the end.
+  auto interpolate4 = [&](std::size_t l, double(&acc)[4]) {
+    if (!rows) {
       for_stencil(l, [&](std::uint32_t i, double wk) {
         const double* p = u4 + 4 * std::size_t(i);
 #pragma omp simd
         for (int a = 0; a < 4; ++a)
           acc[a] += wk * p[a];
       });
+      return;
+    }
+    double xw[RW], sum[RW];
+    row_x_weights(l, xw);
+    for (int j = 0; j < RW; ++j)
+      sum[j] = 0.0;
+    const double* wl = &s.w3[l * (W2 + W)];
+    const std::uint32_t* il = &s.i3[l * W2];
+    for (int r = 0; r < W2; ++r) {
+      const double* p = u4 + 4 * std::size_t(il[r]);
+      const double wr = wl[r];
+#pragma omp simd
+      for (int j = 0; j < RW; ++j)
+        sum[j] += (wr * xw[j]) * p[j];
+    }
+    for (int kx = 0; kx < W; ++kx)
+      for (int a = 0; a < 4; ++a)
+        acc[a] += sum[4 * kx + a];
+  };
+
+  auto interpolate = [&](double& emax, double& esum) {
+    emax = 0.0;
+    esum = 0.0;
+    for (std::size_t l = 0; l < count; ++l) {
+      double acc[4] = {0.0, 0.0, 0.0, 0.0};
+      interpolate4(l, acc);
       const std::size_t g = first + l;
       m.u_interp[0][g] = acc[0];
       m.u_interp[1][g] = acc[1];
@@ -171,32 +222,16 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
       m.force[2][g] += dfz;
       const double scale = m.area[g] * area_to_volume * cfg.response;
       const double gv[4] = {dfx * scale, dfy * scale, dfz * scale, 0.0};
-      for_stencil(l, [&](std::uint32_t i, double wk) {
-        double* p = u4 + 4 * std::size_t(i);
-#pragma omp simd
-        for (int a = 0; a < 4; ++a)
-          p[a] += wk * gv[a];
-      });
+      spread4(u4, l, gv);
     }
     ++r.iterations;
   }
-  for (std::size_t k = 0; k < nb; ++k) {
-    b.u[0][k] = u4[4 * k];
-    b.u[1][k] = u4[4 * k + 1];
-    b.u[2][k] = u4[4 * k + 2];
-  }
-  double* fx = b.f[0].data();
-  double* fy = b.f[1].data();
-  double* fz = b.f[2].data();
+  double* f4 = b.f.data();
   for (std::size_t l = 0; l < count; ++l) {
     const std::size_t g = first + l;
     const double scale = m.area[g] * area_to_volume;
-    const double gx = m.force[0][g] * scale, gy = m.force[1][g] * scale, gz = m.force[2][g] * scale;
-    for_stencil(l, [&](std::uint32_t i, double wk) {
-      fx[i] += wk * gx;
-      fy[i] += wk * gy;
-      fz[i] += wk * gz;
-    });
+    const double gv[4] = {m.force[0][g] * scale, m.force[1][g] * scale, m.force[2][g] * scale, 0.0};
+    spread4(f4, l, gv);
   }
   return r;
 }
@@ -222,19 +257,18 @@ void for_block(const GridView<Real>& g, const GridBlock& b, Fn&& fn) {
 void GridBlock::reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_) {
   lo = lo_;
   n = n_;
-  for (int a = 0; a < 3; ++a) {
-    u[a].resize(size());
-    f[a].resize(size());
-  }
+  u.resize(4 * size());
+  f.resize(4 * size());
 }
 
 template <class Real>
 void GridBlock::gather(const GridView<Real>& g) {
   for_block(g, *this, [&](std::size_t k, std::size_t i) {
     for (int a = 0; a < 3; ++a) {
-      u[a][k] = double(g.u[a][i]);
-      f[a][k] = double(g.force[a][i]);
+      u[4 * k + std::size_t(a)] = double(g.u[a][i]);
+      f[4 * k + std::size_t(a)] = double(g.force[a][i]);
     }
+    u[4 * k + 3] = f[4 * k + 3] = 0.0;
   });
 }
 
@@ -242,40 +276,46 @@ template <class Real>
 void GridBlock::scatter(const GridView<Real>& g) const {
   for_block(g, *this, [&](std::size_t k, std::size_t i) {
     for (int a = 0; a < 3; ++a) {
-      g.u[a][i] = Real(u[a][k]);
-      g.force[a][i] = Real(f[a][k]);
+      g.u[a][i] = Real(u[4 * k + std::size_t(a)]);
+      g.force[a][i] = Real(f[4 * k + std::size_t(a)]);
     }
   });
 }
 
 template <class Real>
 void GridBlock::gather(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) {
-  for (std::size_t r = 0; r < n_runs; ++r)
-    for (int a = 0; a < 3; ++a) {
-      const Real* gu = g.u[a] + runs[r].cell;
-      const Real* gf = g.force[a] + runs[r].cell;
-      double* bu = u[a].data() + runs[r].offset;
-      double* bf = f[a].data() + runs[r].offset;
-      for (std::uint32_t k = 0; k < runs[r].count; ++k) {
-        bu[k] = double(gu[k]);
-        bf[k] = double(gf[k]);
-      }
+  for (std::size_t r = 0; r < n_runs; ++r) {
+    const std::size_t c = runs[r].cell;
+    double* bu = u.data() + 4 * std::size_t(runs[r].offset);
+    double* bf = f.data() + 4 * std::size_t(runs[r].offset);
+    for (std::uint32_t k = 0; k < runs[r].count; ++k) {
+      bu[4 * k] = double(g.u[0][c + k]);
+      bu[4 * k + 1] = double(g.u[1][c + k]);
+      bu[4 * k + 2] = double(g.u[2][c + k]);
+      bu[4 * k + 3] = 0.0;
+      bf[4 * k] = double(g.force[0][c + k]);
+      bf[4 * k + 1] = double(g.force[1][c + k]);
+      bf[4 * k + 2] = double(g.force[2][c + k]);
+      bf[4 * k + 3] = 0.0;
     }
+  }
 }
 
 template <class Real>
 void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const {
-  for (std::size_t r = 0; r < n_runs; ++r)
-    for (int a = 0; a < 3; ++a) {
-      Real* gu = g.u[a] + runs[r].cell;
-      Real* gf = g.force[a] + runs[r].cell;
-      const double* bu = u[a].data() + runs[r].offset;
-      const double* bf = f[a].data() + runs[r].offset;
-      for (std::uint32_t k = 0; k < runs[r].count; ++k) {
-        gu[k] = Real(bu[k]);
-        gf[k] = Real(bf[k]);
-      }
+  for (std::size_t r = 0; r < n_runs; ++r) {
+    const std::size_t c = runs[r].cell;
+    const double* bu = u.data() + 4 * std::size_t(runs[r].offset);
+    const double* bf = f.data() + 4 * std::size_t(runs[r].offset);
+    for (std::uint32_t k = 0; k < runs[r].count; ++k) {
+      g.u[0][c + k] = Real(bu[4 * k]);
+      g.u[1][c + k] = Real(bu[4 * k + 1]);
+      g.u[2][c + k] = Real(bu[4 * k + 2]);
+      g.force[0][c + k] = Real(bf[4 * k]);
+      g.force[1][c + k] = Real(bf[4 * k + 1]);
+      g.force[2][c + k] = Real(bf[4 * k + 2]);
     }
+  }
 }
 
 template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);

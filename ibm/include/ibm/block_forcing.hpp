@@ -25,9 +25,6 @@
 
 namespace lbmix::ibm {
 
-// A dense box of nodes lo .. lo + n - 1 per axis (lo unwrapped: on a periodic axis the box may cross
-// the faces, or span the whole axis; on a wall axis it lies in [0, grid n)), with copies of the
-// velocity and force density there; x fastest.
 // A run of `count` cells that are contiguous both in the grid (from cell index `cell`) and in a
 // block (from block index `offset`): the part of a block row that a body's support covers.
 struct BlockRun {
@@ -36,10 +33,14 @@ struct BlockRun {
   std::uint32_t count = 0;
 };
 
+// A dense box of nodes lo .. lo + n - 1 per axis (lo unwrapped: on a periodic axis the box may cross
+// the faces, or span the whole axis; on a wall axis it lies in [0, grid n)), with copies of the
+// velocity and force density there; x fastest, the three components of a node interleaved with a
+// fourth zero (u[4 k + a], k the block index): one 4-wide vector per node for the sweeps.
 struct GridBlock {
   std::array<int, 3> lo{0, 0, 0};
   std::array<int, 3> n{0, 0, 0};
-  std::array<std::vector<double>, 3> u, f;
+  std::vector<double> u, f;
   std::size_t size() const { return std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]); }
   // Sets lo and n and sizes the arrays (no allocation once large enough).
   void reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_);
@@ -68,7 +69,6 @@ struct BlockForcingScratch {
   std::vector<int> first;        // 3 x width block-local node indices per marker
   std::vector<double> w3;        // per marker: width^2 row weights and width x weights (or width^3)
   std::vector<std::uint32_t> i3; // per marker: width^2 row starts (or width^3 block indices)
-  std::vector<double> u4;        // the block velocity interleaved, 4 per node
 };
 
 // Pre: every marker's stencil lies inside the block (the coupling's support box: the body, the
