@@ -325,10 +325,35 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     for (int y = 0; y < ny; ++y)
       sample_row(y, z, even_after, sample->mask, sample->force_weight, &sample->force, nullptr, vx, vy, vz);
   };
+  // Blocks of planes of equal work: a cell costs 1, a sampled cell 2 more (measured: the sampling
+  // reads 19 populations at short spans, about twice a collision's time per cell). Spheres that
+  // gather in part of the box (a bed on a floor) would otherwise load one thread.
+  std::vector<double> cost(std::size_t(nz) + 1, 0.0);
+  const std::size_t plane = nx_ * ny_;
+#pragma omp parallel for schedule(static) if (parallel)
+  for (int z = 0; z < nz; ++z) {
+    const std::uint8_t* m = sample->mask + std::size_t(z) * plane;
+    std::size_t marked = 0;
+    for (std::size_t k = 0; k < plane; ++k)
+      marked += m[k] != 0;
+    cost[std::size_t(z) + 1] = double(plane) + 2.0 * double(marked);
+  }
+  for (int z = 0; z < nz; ++z)
+    cost[std::size_t(z) + 1] += cost[std::size_t(z)];
+  std::vector<int> block(std::size_t(threads) + 1, nz);
+  block[0] = 0;
+  for (int t = 1; t < threads; ++t) {
+    const double target = cost[std::size_t(nz)] * t / threads;
+    int z = block[std::size_t(t) - 1];
+    while (z < nz && cost[std::size_t(z) + 1] <= target)
+      ++z;
+    block[std::size_t(t)] = z;
+  }
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num(), T = omp_get_num_threads();
-    const int z0 = int(std::int64_t(nz) * t / T), z1 = int(std::int64_t(nz) * (t + 1) / T);
+    const int z0 = T == threads ? block[std::size_t(t)] : int(std::int64_t(nz) * t / T),
+              z1 = T == threads ? block[std::size_t(t) + 1] : int(std::int64_t(nz) * (t + 1) / T);
     for (int z = z0; z < z1; ++z) {
       for (int y = 0; y < ny; ++y)
         row_step(y, z);

@@ -72,10 +72,13 @@ void for_box_rows(const lbm::Lattice<double>& lat, const std::array<int, 6>& b, 
 void plan_supports(SystemState& s) {
   auto& lat = *s.fluid;
   auto& sup = s.supports;
+  // (Runs are short, a dozen cells: plain loops, not a memset call per run.)
+  std::uint8_t* mask = sup.mask.data();
   for (const auto& r : sup.runs)
-    std::fill_n(sup.mask.begin() + std::ptrdiff_t(r.cell), r.count, std::uint8_t(0));
+    for (std::uint32_t k = 0; k < r.count; ++k)
+      mask[r.cell + k] = 0;
   for (const auto idx : sup.body_cells)
-    sup.mask[idx] = 0;
+    mask[idx] = 0;
   auto& next = sup.next;
   next.sphere_box.clear();
   next.sphere_ball.clear();
@@ -110,7 +113,8 @@ void plan_supports(SystemState& s) {
     ball_runs(n, {s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]}, b, ball, next.runs);
     next.run_begin.push_back(next.runs.size());
     for (std::size_t r = next.run_begin[i]; r < next.runs.size(); ++r)
-      std::fill_n(sup.mask.begin() + std::ptrdiff_t(next.runs[r].cell), next.runs[r].count, std::uint8_t(1));
+      for (std::uint32_t k = 0; k < next.runs[r].count; ++k)
+        mask[next.runs[r].cell + k] = 1;
   }
   // Other bodies (the impeller): the stencil cells of their posed markers, with the stencils the
   // transfer itself uses (so that no cell the forcing reads or writes is left unmarked).
@@ -143,9 +147,15 @@ void adopt_supports(SystemState& s) {
   auto& lat = *s.fluid;
   auto& sup = s.supports;
   const auto& bf = s.config.body_force;
+  double* fx = lat.force(0);
+  double* fy = lat.force(1);
+  double* fz = lat.force(2);
   for (const auto& r : sup.runs)
-    for (int a = 0; a < 3; ++a)
-      std::fill_n(lat.force(a) + r.cell, r.count, bf[a]);
+    for (std::uint32_t k = 0; k < r.count; ++k) {
+      fx[r.cell + k] = bf[0];
+      fy[r.cell + k] = bf[1];
+      fz[r.cell + k] = bf[2];
+    }
   for (const auto idx : sup.body_cells)
     for (int a = 0; a < 3; ++a)
       lat.force(a)[idx] = bf[a];
