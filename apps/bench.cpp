@@ -59,6 +59,10 @@ void register_bench(CLI::App& app, Action& action) {
   lb->add_flag("--thread-scan", lbm_opt.cfg.thread_scan,
                "Also measure 1..threads-1 threads and report both speed-ups (MLUPS and bandwidth)");
   lb->add_flag("--force", lbm_opt.cfg.with_force, "Include the Guo force field in the update");
+  lb->add_option(
+        "--prefetch-bytes", lbm_opt.cfg.prefetch_bytes,
+        "Software prefetch distance of the step [bytes]; 0: none. The same lattice without it is timed too")
+      ->capture_default_str();
   lb->add_option("--json", lbm_opt.json, "Write the figures to this JSON file");
   lb->callback([&action] {
     action = [] {

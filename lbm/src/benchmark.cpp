@@ -24,8 +24,9 @@ struct Measured {
 };
 
 template <class Real>
-Measured time_lattice(const BenchmarkConfig& cfg) {
+Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
   LatticeConfig lc;
+  lc.prefetch_bytes = prefetch_bytes;
   lc.size = {cfg.size, cfg.size, cfg.size};
   lc.boundaries = Boundaries::all_periodic();
   lc.collision.kind = cfg.collision;
@@ -66,8 +67,8 @@ Measured time_lattice(const BenchmarkConfig& cfg) {
           Lattice<Real>::bytes_per_cell(lc)};
 }
 
-Measured time_precision(const BenchmarkConfig& cfg, bool use_float) {
-  return use_float ? time_lattice<float>(cfg) : time_lattice<double>(cfg);
+Measured time_precision(const BenchmarkConfig& cfg, bool use_float, int prefetch_bytes) {
+  return use_float ? time_lattice<float>(cfg, prefetch_bytes) : time_lattice<double>(cfg, prefetch_bytes);
 }
 
 } // namespace
@@ -83,6 +84,7 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
     LatticeConfig probe;
     probe.collision.kind = cfg.collision;
     probe.collision.tau = cfg.tau;
+    probe.prefetch_bytes = cfg.prefetch_bytes;
     validate(probe);
   }
   const int threads = cfg.threads > 0 ? cfg.threads : omp_get_max_threads();
@@ -114,17 +116,24 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
     omp_set_num_threads(t);
     log(fmt::format("threads {}: measuring memory bandwidth over {:.2f} GB ...", t, cfg.stream_bytes * 1e-9));
     const BandwidthResult bw = measure_bandwidth(cfg.stream_bytes);
-    log(fmt::format("  copy {:.1f} GB/s, triad {:.1f} GB/s, non-temporal copy {:.1f} GB/s", bw.copy_gb_s,
-                    bw.triad_gb_s, bw.copy_nt_gb_s));
+    log(fmt::format("  copy {:.1f} GB/s, triad {:.1f} GB/s, non-temporal copy {:.1f} GB/s, in-place update "
+                    "{:.1f} GB/s",
+                    bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s));
     const std::string suffix = (t == threads) ? "" : fmt::format("_t{}", t);
     double first = 0.0;
     if (do_double) {
       log(fmt::format("  lattice {}^3 double {} ...", cfg.size, to_string(cfg.collision)));
-      const Measured m = time_precision(cfg, false);
+      const Measured m = time_precision(cfg, false, cfg.prefetch_bytes);
       log(fmt::format("  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s)", m.mlups, m.mlups_mean, m.seconds));
       first = m.mlups;
       if (t == threads) {
         mlups_d_full = m.mlups;
+        if (cfg.prefetch_bytes > 0) {
+          const Measured n = time_precision(cfg, false, 0);
+          log(fmt::format("  without software prefetch: {:.1f} MLUPS best block", n.mlups));
+          out.emplace_back("mlups_double_no_prefetch", n.mlups);
+          out.emplace_back("prefetch_speedup_double", m.mlups / n.mlups);
+        }
         out.emplace_back("mlups_mean_double", m.mlups_mean);
         out.emplace_back("bytes_per_cell_double", m.bytes_per_cell_storage);
       } else {
@@ -133,12 +142,18 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
     }
     if (do_float && (t == threads || !do_double)) {
       log(fmt::format("  lattice {}^3 float {} ...", cfg.size, to_string(cfg.collision)));
-      const Measured m = time_precision(cfg, true);
+      const Measured m = time_precision(cfg, true, cfg.prefetch_bytes);
       log(fmt::format("  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s)", m.mlups, m.mlups_mean, m.seconds));
       if (!do_double)
         first = m.mlups;
       if (t == threads) {
         mlups_f_full = m.mlups;
+        if (cfg.prefetch_bytes > 0) {
+          const Measured n = time_precision(cfg, true, 0);
+          log(fmt::format("  without software prefetch: {:.1f} MLUPS best block", n.mlups));
+          out.emplace_back("mlups_float_no_prefetch", n.mlups);
+          out.emplace_back("prefetch_speedup_float", m.mlups / n.mlups);
+        }
         out.emplace_back("mlups_mean_float", m.mlups_mean);
         out.emplace_back("bytes_per_cell_float", m.bytes_per_cell_storage);
       } else {
@@ -152,6 +167,7 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
       out.emplace_back("stream_copy_gb_s", bw.copy_gb_s);
       out.emplace_back("stream_triad_gb_s", bw.triad_gb_s);
       out.emplace_back("stream_copy_nt_gb_s", bw.copy_nt_gb_s);
+      out.emplace_back("stream_update_gb_s", bw.update_gb_s);
     }
     scan.push_back({t, {first, bw.best_gb_s}});
   }

@@ -2,6 +2,7 @@
 
 #include "collision.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <omp.h>
@@ -114,6 +115,12 @@ Geometry make_geometry(const LatticeConfig& cfg, std::size_t stride) {
   return g;
 }
 
+template <class Real, class Op, bool Force, bool StoreU>
+inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
+                          const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
+                          std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
+                          Real* uy, Real* uz, const detail::CollisionParams<Real>& p);
+
 // One row segment [x0, x1) of cells that share the same link pattern: population i of cell x is
 // read from f[so[i] + x] + sa[i] and written to f[wo[i] + x] (plus wa[i]). In-place safe: the
 // set of locations a cell reads is exactly the set it writes, and no two cells share one.
@@ -121,7 +128,37 @@ template <class Real, class Op, bool Force, bool StoreU>
 inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
                             const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
                             std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
-                            Real* uy, Real* uz, const detail::CollisionParams<Real>& p) {
+                            Real* uy, Real* uz, const detail::CollisionParams<Real>& p,
+                            std::ptrdiff_t prefetch) {
+  // One cache line of cells at a time; before each, the lines `prefetch` elements ahead in the 19
+  // population streams (with intent to write: a step writes back the lines it reads, slot i of
+  // the cells it reads slot opposite(i) of) and the force streams.
+  constexpr std::ptrdiff_t line = 64 / std::ptrdiff_t(sizeof(Real));
+  auto ahead = [](const Real* q, std::ptrdiff_t k) {
+    return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
+                                         std::uintptr_t(k) * sizeof(Real)); // no pointer past the array
+  };
+  const bool fetch = prefetch > 0 && x1 - x0 > line; // not for the single face cells of a row
+  for (std::ptrdiff_t xc = x0; xc < x1; xc += line) {
+    const std::ptrdiff_t xe = std::min(x1, xc + line);
+    if (fetch) {
+      for (int i = 0; i < Q; ++i)
+        __builtin_prefetch(ahead(f, so[i] + xc + prefetch), 1);
+      if constexpr (Force) {
+        __builtin_prefetch(ahead(fx, xc + prefetch), 0);
+        __builtin_prefetch(ahead(fy, xc + prefetch), 0);
+        __builtin_prefetch(ahead(fz, xc + prefetch), 0);
+      }
+    }
+    collide_cells<Real, Op, Force, StoreU>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz, p);
+  }
+}
+
+template <class Real, class Op, bool Force, bool StoreU>
+inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
+                          const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
+                          std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
+                          Real* uy, Real* uz, const detail::CollisionParams<Real>& p) {
 #pragma omp simd
   for (std::ptrdiff_t x = x0; x < x1; ++x) {
     Real g[Q];
@@ -247,6 +284,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   Real* uy = StoreU ? velocity_[1].data() : nullptr;
   Real* uz = StoreU ? velocity_[2].data() : nullptr;
 
+  const std::ptrdiff_t prefetch = std::ptrdiff_t(cfg_.prefetch_bytes) / std::ptrdiff_t(sizeof(Real));
   auto row_step = [&](int y, int z) {
     const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
     const Real* rfx = Force ? fx + row : nullptr;
@@ -265,7 +303,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
         sa[i] = wa[i] = Real(0);
       }
       collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, 0, nx, rfx, rfy, rfz, rux, ruy, ruz,
-                                               params);
+                                               params, prefetch);
       return;
     }
     // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
@@ -280,7 +318,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
         wa[i] = Real(w.add);
       }
       collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, x0, x1, rfx, rfy, rfz, rux, ruy, ruz,
-                                               params);
+                                               params, prefetch);
     };
     if (nx <= 2) {
       for (int x = 0; x < nx; ++x)

@@ -59,12 +59,18 @@ BandwidthResult measure_bandwidth(std::size_t bytes_total, int repeats) {
     _mm_sfence();
   });
 #endif
+  const double t_update = best_seconds(repeats, [&] {
+#pragma omp parallel for simd schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+      pb[i] = 0.999 * pb[i];
+  });
   BandwidthResult r{};
   const double bytes = double(n) * sizeof(double);
   r.copy_gb_s = 3.0 * bytes / t_copy * 1e-9;
   r.triad_gb_s = 4.0 * bytes / t_triad * 1e-9;
   r.copy_nt_gb_s = t_nt > 0.0 ? 2.0 * bytes / t_nt * 1e-9 : 0.0;
-  r.best_gb_s = std::max({r.copy_gb_s, r.triad_gb_s, r.copy_nt_gb_s});
+  r.update_gb_s = 2.0 * bytes / t_update * 1e-9;
+  r.best_gb_s = std::max({r.copy_gb_s, r.triad_gb_s, r.copy_nt_gb_s, r.update_gb_s});
   r.bytes_total = std::size_t(3 * bytes);
   return r;
 }

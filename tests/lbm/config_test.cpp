@@ -1,6 +1,7 @@
 #include "lbm/lattice.hpp"
 
 #include <gtest/gtest.h>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -52,4 +53,38 @@ TEST(Config, MemoryPerCell) {
   cfg.store_velocity = false;
   cfg.with_force = false;
   EXPECT_EQ(Lattice<float>::bytes_per_cell(cfg), 88.0); // 19 populations + 3 velocity floats
+}
+
+TEST(Config, PrefetchDistanceRange) {
+  LatticeConfig cfg;
+  cfg.prefetch_bytes = -64;
+  EXPECT_NE(error_of(cfg).find("accepted: 0 (none) to 65536"), std::string::npos);
+  cfg.prefetch_bytes = 65537;
+  EXPECT_THROW(Lattice<double>{cfg}, std::invalid_argument);
+  cfg.prefetch_bytes = 0;
+  EXPECT_EQ(error_of(cfg), "");
+}
+
+// Prefetching changes where the step looks ahead, never what it computes.
+TEST(Config, PrefetchKeepsTheBits) {
+  LatticeConfig cfg;
+  cfg.size = {37, 20, 9};
+  cfg.boundaries.faces[ZMinus].type = cfg.boundaries.faces[ZPlus].type = FaceType::Wall;
+  cfg.boundaries.faces[ZPlus].velocity = {0.02, 0.0, 0.0};
+  LatticeConfig none = cfg;
+  none.prefetch_bytes = 0;
+  Lattice<double> a(cfg), b(none);
+  for (auto* l : {&a, &b}) {
+    l->fill_force({1e-5, -2e-5, 0.0});
+    l->initialise([](int x, int y, int z) {
+      return Macroscopic<double>{1.0 + 0.001 * x, {0.01 * std::sin(0.3 * y), 0.0, 0.002 * z}};
+    });
+  }
+  for (int s = 0; s < 3; ++s) {
+    a.step();
+    b.step();
+  }
+  for (int slot = 0; slot < d3q19::Q; ++slot)
+    for (std::size_t i = 0; i < a.cells(); ++i)
+      ASSERT_EQ(a.storage(slot)[i], b.storage(slot)[i]);
 }

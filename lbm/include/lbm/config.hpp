@@ -69,6 +69,11 @@ struct LatticeConfig {
   bool with_force = true;     // allocate a force-density field and apply it with Guo's scheme
   bool store_velocity = true; // each step writes the velocity of its collision to the velocity
                               // field (always allocated; compute_macroscopic fills it on demand)
+  // Software prefetch distance of the step, bytes ahead in every population and force stream
+  // (0: none, the hardware prefetchers alone). A step walks 19 population streams (and 3 force
+  // streams) at once, more than the hardware prefetchers follow; `lbmix bench lbm` measures the
+  // gain (prefetch_speedup_*): 512 B, 8 lines ahead, was best on the AMD EPYC kind.
+  int prefetch_bytes = 512;
 };
 
 // Throws std::invalid_argument with a message that names the offending setting and the

@@ -1,6 +1,7 @@
 #pragma once
 // A STREAM-like measurement of the memory bandwidth with the current OpenMP threads
-// (McCalpin's copy and triad kernels), used as the roofline of the lattice update.
+// (McCalpin's copy and triad kernels, a non-temporal copy and an in-place update), used as the roofline of
+// the lattice update.
 #include <cstddef>
 
 namespace lbmix::lbm {
@@ -9,7 +10,9 @@ struct BandwidthResult {
   double copy_gb_s;        // c = a, counting read + write-allocate + write (24 B per element)
   double triad_gb_s;       // a = b + s c, counting 2 reads + write-allocate + write (32 B)
   double copy_nt_gb_s;     // c = a with non-temporal stores (16 B), 0 where unavailable
-  double best_gb_s;        // the highest of the three
+  double update_gb_s;      // a = s a in place: read and write back the same lines (16 B), as the
+                           // lattice step moves its populations
+  double best_gb_s;        // the highest of the four
   std::size_t bytes_total; // size of the three arrays together
 };
 
