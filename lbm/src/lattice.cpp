@@ -285,6 +285,38 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   Real* uz = StoreU ? velocity_[2].data() : nullptr;
 
   const std::ptrdiff_t prefetch = std::ptrdiff_t(cfg_.prefetch_bytes) / std::ptrdiff_t(sizeof(Real));
+  // The neighbour step's link patterns (offsets relative to the segment's first cell, wall terms)
+  // depend on a row only through its class along y and z (first, interior, last) and on the x
+  // segment (first cell, interior, last cell): 9 x 3 patterns, computed once per step instead of
+  // three per row. Lattices thinner than 3 cells along an axis compute them per row.
+  struct RowLinks {
+    std::ptrdiff_t so[3][Q], wo[3][Q];
+    Real sa[3][Q], wa[3][Q];
+  };
+  auto row_class = [](int v, int n) { return v == 0 ? 0 : v == n - 1 ? 2 : 1; };
+  std::array<RowLinks, 9> links{};
+  const std::array<RowLinks, 9>* table = nullptr;
+  if (!even && nx >= 3 && ny >= 3 && nz >= 3) {
+    const int rep[3] = {0, 1, -1}; // a representative of each class (-1: the last)
+    for (int cz = 0; cz < 3; ++cz)
+      for (int cy = 0; cy < 3; ++cy) {
+        const int y = rep[cy] < 0 ? ny - 1 : rep[cy], z = rep[cz] < 0 ? nz - 1 : rep[cz];
+        const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
+        const int xs[3] = {0, 1, nx - 1};
+        RowLinks& t = links[std::size_t(cy + 3 * cz)];
+        for (int k = 0; k < 3; ++k) {
+          const int p[3] = {xs[k], y, z};
+          for (int i = 0; i < Q; ++i) {
+            const Link r = geo.read(p, i), w = geo.write(p, i);
+            t.so[k][i] = r.offset - row - xs[k];
+            t.wo[k][i] = w.offset - row - xs[k];
+            t.sa[k][i] = Real(r.add);
+            t.wa[k][i] = Real(w.add);
+          }
+        }
+      }
+    table = &links;
+  }
   auto row_step = [&](int y, int z) {
     const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
     const Real* rfx = Force ? fx + row : nullptr;
@@ -307,7 +339,15 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
       return;
     }
     // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
-    // interior cells share one link pattern per row.
+    // interior cells share one link pattern per row; rows of the same class share the patterns.
+    if (table) {
+      const RowLinks& t = (*table)[std::size_t(row_class(y, ny) + 3 * row_class(z, nz))];
+      const std::ptrdiff_t x0[3] = {0, 1, nx - 1}, x1[3] = {1, nx - 1, nx};
+      for (int k = 0; k < 3; ++k)
+        collide_segment<Real, Op, Force, StoreU>(f + row, t.so[k], t.sa[k], t.wo[k], t.wa[k], x0[k], x1[k], rfx,
+                                                 rfy, rfz, rux, ruy, ruz, params, prefetch);
+      return;
+    }
     auto segment = [&](int x0, int x1) {
       const int p[3] = {x0, y, z};
       for (int i = 0; i < Q; ++i) {

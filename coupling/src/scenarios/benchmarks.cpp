@@ -6,6 +6,7 @@
 #include "coupling/step/stages.hpp"
 #include "dense_box_case.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <fmt/format.h>
 #include <functional>
@@ -21,8 +22,9 @@ struct Timing {
   std::vector<std::pair<std::string, double>> stages;
 };
 
-// Times `steps` coupled steps after `warmup` ones, then as many plain fluid steps of the same
-// lattice (populations and force field as the coupled steps left them).
+// Times `steps` coupled steps after `warmup` ones and as many plain fluid steps of the same lattice
+// (populations and force field as the coupled steps leave them), interleaved in blocks of a few
+// steps each, so that a shared machine's slow and fast spells fall on both alike.
 Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) {
   TimeStep step = make_coupled_step(state);
   for (int k = 0; k < warmup; ++k)
@@ -34,25 +36,36 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
     before.push_back(timed.timers().seconds(k));
   const double f0 = timed.group_seconds("fluid"), i0 = timed.group_seconds("ibm"),
                p0 = timed.group_seconds("particles");
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < steps; ++k)
-    timed.advance(state);
+  using clock = std::chrono::steady_clock;
+  double coupled_s = 0.0, fluid_s = 0.0;
+  constexpr int block = 4; // even: the fluid-only steps keep the AA parity of the coupled ones
+  for (int done = 0; done < steps;) {
+    const int n = std::min(block, steps - done);
+    const auto t0 = clock::now();
+    for (int k = 0; k < n; ++k)
+      timed.advance(state);
+    const auto t1 = clock::now();
+    for (int k = 0; k < n; ++k)
+      state.fluid->step();
+    const auto t2 = clock::now();
+    coupled_s += std::chrono::duration<double>(t1 - t0).count();
+    fluid_s += std::chrono::duration<double>(t2 - t1).count();
+    done += n;
+  }
   Timing t;
-  t.step_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / steps;
+  t.step_s = coupled_s / steps;
+  t.fluid_only_s = fluid_s / steps;
   t.fluid_s = timed.group_seconds("fluid") - f0;
   t.ibm_s = timed.group_seconds("ibm") - i0;
   t.particles_s = timed.group_seconds("particles") - p0;
   for (std::size_t k = 0; k < timed.timers().size(); ++k)
     t.stages.emplace_back(timed.timers().name(k), timed.timers().seconds(k) - before[k]);
-  if (log)
+  if (log) {
     timed.timers().print(*log);
-  const auto t1 = std::chrono::steady_clock::now();
-  for (int k = 0; k < steps; ++k)
-    state.fluid->step();
-  t.fluid_only_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() / steps;
-  if (log)
-    *log << fmt::format("fluid only (the same lattice, {} plain steps): {:.4f} ms per step\n", steps,
-                        1e3 * t.fluid_only_s);
+    *log << fmt::format("fluid only (the same lattice, {} plain steps interleaved with the coupled ones in "
+                        "blocks of {}): {:.4f} ms per step\n",
+                        steps, block, 1e3 * t.fluid_only_s);
+  }
   return t;
 }
 
