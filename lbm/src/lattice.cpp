@@ -344,8 +344,8 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
       const RowLinks& t = (*table)[std::size_t(row_class(y, ny) + 3 * row_class(z, nz))];
       const std::ptrdiff_t x0[3] = {0, 1, nx - 1}, x1[3] = {1, nx - 1, nx};
       for (int k = 0; k < 3; ++k)
-        collide_segment<Real, Op, Force, StoreU>(f + row, t.so[k], t.sa[k], t.wo[k], t.wa[k], x0[k], x1[k], rfx,
-                                                 rfy, rfz, rux, ruy, ruz, params, prefetch);
+        collide_segment<Real, Op, Force, StoreU>(f + row, t.so[k], t.sa[k], t.wo[k], t.wa[k], x0[k], x1[k],
+                                                 rfx, rfy, rfz, rux, ruy, ruz, params, prefetch);
       return;
     }
     auto segment = [&](int x0, int x1) {
@@ -403,21 +403,17 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     for (int y = 0; y < ny; ++y)
       sample_row(y, z, even_after, sample->mask, sample->force_weight, &sample->force, nullptr, vx, vy, vz);
   };
-  // Blocks of planes of equal work: a cell costs 1, a sampled cell 2 more (measured: the sampling
-  // reads 19 populations at short spans, about twice a collision's time per cell). Spheres that
-  // gather in part of the box (a bed on a floor) would otherwise load one thread.
-  std::vector<double> cost(std::size_t(nz) + 1, 0.0);
-  const std::size_t plane = nx_ * ny_;
-#pragma omp parallel for schedule(static) if (parallel)
-  for (int z = 0; z < nz; ++z) {
-    const std::uint8_t* m = sample->mask + std::size_t(z) * plane;
-    std::size_t marked = 0;
-    for (std::size_t k = 0; k < plane; ++k)
-      marked += m[k] != 0;
-    cost[std::size_t(z) + 1] = double(plane) + 2.0 * double(marked);
-  }
+  // Blocks of planes of equal work, the work of a plane taken from the time it took in the last
+  // sampled steps (a running mean): sampled cells cost more than others, and how much more
+  // depends on how they lie (long spans in a sphere's ball, scattered cells around an impeller),
+  // so measured times balance the threads where a cell count would not (a bed on the floor). The
+  // partition decides only who computes a plane, never what is computed: the same bits.
+  if (plane_seconds_.size() != std::size_t(nz))
+    plane_seconds_.assign(std::size_t(nz), 1.0);
+  std::vector<double>& cost = plane_cost_;
+  cost.assign(std::size_t(nz) + 1, 0.0);
   for (int z = 0; z < nz; ++z)
-    cost[std::size_t(z) + 1] += cost[std::size_t(z)];
+    cost[std::size_t(z) + 1] = cost[std::size_t(z)] + plane_seconds_[std::size_t(z)];
   std::vector<int> block(std::size_t(threads) + 1, nz);
   block[0] = 0;
   for (int t = 1; t < threads; ++t) {
@@ -427,16 +423,20 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
       ++z;
     block[std::size_t(t)] = z;
   }
+  std::vector<double>& took = plane_took_;
+  took.assign(std::size_t(nz), 0.0);
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num(), T = omp_get_num_threads();
     const int z0 = T == threads ? block[std::size_t(t)] : int(std::int64_t(nz) * t / T),
               z1 = T == threads ? block[std::size_t(t) + 1] : int(std::int64_t(nz) * (t + 1) / T);
     for (int z = z0; z < z1; ++z) {
+      const double t0 = omp_get_wtime();
       for (int y = 0; y < ny; ++y)
         row_step(y, z);
       if (z - 1 > z0)
         sample_plane(z - 1);
+      took[std::size_t(z)] = omp_get_wtime() - t0;
     }
 #pragma omp barrier
     if (z1 > z0)
@@ -444,6 +444,12 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     if (z1 - 1 > z0)
       sample_plane(z1 - 1);
   }
+  double total = 0.0;
+  for (double t : took)
+    total += t;
+  if (total > 0.0) // a running mean of each plane's share of the step
+    for (std::size_t z = 0; z < std::size_t(nz); ++z)
+      plane_seconds_[z] = 0.5 * plane_seconds_[z] + 0.5 * double(nz) * took[z] / total;
 }
 
 template <class Real>

@@ -20,6 +20,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace lbmix::lbm {
 
@@ -131,6 +132,9 @@ private:
   std::array<AlignedBuffer<Real>, 3> velocity_;
   std::array<AlignedBuffer<Real>, 3> force_;
   long long time_ = 0;
+  // Sampled steps: each z plane's share of the step's time (a running mean, 1 on average), which
+  // balances the threads' blocks of planes; scratch for the partition.
+  std::vector<double> plane_seconds_, plane_cost_, plane_took_;
 };
 
 template <class Real>
