@@ -407,12 +407,30 @@ private:
       const int nbx = sb[1] - sb[0] + 1, nby = sb[3] - sb[2] + 1;
       Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
       // Over the ball's runs (which hold every cell with phi > 0), in z, y, x order as a box would.
+      // Only the part of a run within a + 1/2 of the centre (plus a cell each side) can have
+      // phi > 0: the same cells, in the same order, as the whole run would give.
+      const double reach = a + 0.5;
+      const bool wraps_x = s.box.periodic[0] && sb[1] - sb[0] + 1 >= n[0];
       for (std::size_t k = s.supports.run_begin[i]; k < s.supports.run_begin[i + 1]; ++k) {
         const auto& run = s.supports.runs[k];
         const int lx0 = int(run.offset % std::uint32_t(nbx)),
                   ly = int((run.offset / std::uint32_t(nbx)) % std::uint32_t(nby)),
                   lz = int(run.offset / (std::uint32_t(nbx) * std::uint32_t(nby)));
-        for (std::uint32_t q = 0; q < run.count; ++q) {
+        std::uint32_t q0 = 0, q1 = run.count;
+        if (!wraps_x) {
+          double ry = sb[2] + ly - c[1], rz = sb[4] + lz - c[2];
+          if (s.box.periodic[1] && std::abs(ry) > 0.5 * n[1])
+            ry -= n[1] * std::round(ry / n[1]);
+          if (s.box.periodic[2] && std::abs(rz) > 0.5 * n[2])
+            rz -= n[2] * std::round(rz / n[2]);
+          const double room = reach * reach - ry * ry - rz * rz;
+          if (room <= 0.0)
+            continue;
+          const double h = std::sqrt(room), x0 = double(sb[0] + lx0);
+          q0 = std::uint32_t(std::clamp(std::floor(c[0] - h - x0) - 1.0, 0.0, double(run.count)));
+          q1 = std::uint32_t(std::clamp(std::ceil(c[0] + h - x0) + 2.0, 0.0, double(run.count)));
+        }
+        for (std::uint32_t q = q0; q < q1; ++q) {
           Eigen::Vector3d r(sb[0] + lx0 + int(q) - c[0], sb[2] + ly - c[1], sb[4] + lz - c[2]);
           for (int ax = 0; ax < 3; ++ax)
             if (s.box.periodic[ax] && std::abs(r[ax]) > 0.5 * n[ax])
