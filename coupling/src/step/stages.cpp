@@ -360,7 +360,7 @@ private:
   std::vector<std::array<double, 2>> sphere_error_;
   std::vector<int> sphere_iterations_;
   std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, colour_begin_;
-  StageInfo info_{"ib_forcing", "ibm", "populations, body poses and velocities, last step's supports",
+  StageInfo info_{"ib_forcing", "ibm", "u* in the coming supports, body poses and velocities, last step's supports",
                   "force density (body force + IB force in the supports), velocity in the supports, marker "
                   "forces, supports"};
 };

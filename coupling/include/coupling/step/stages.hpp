@@ -2,17 +2,24 @@
 // The stages of the coupled step (time_step.hpp), each a documented kernel over the SystemState.
 //
 // Order (the paper, "Modeling Approach"; design.md):
-//   1. fluid           reads: populations, force density;  writes: populations
+//   1. fluid           reads: populations, force density, body poses, last step's supports;
+//                      writes: populations, the coming supports (planned, IbSupports::next, and the
+//                      mask), u* there
 //                      One fused collide-and-stream (lbm::Lattice::step) with the force density of
-//                      the previous step (Guo forcing); walls by half-way bounce-back.
-//   2. ib_forcing      reads: populations, body poses and velocities, support of the last step;
-//                      writes: force density (body force + IB force in the supports), velocity in
-//                      the supports, marker forces, supports, no-slip error
+//                      the previous step (Guo forcing); walls by half-way bounce-back. With IB bodies
+//                      the markers are posed and the coming forcing's supports planned first, so that
+//                      the step samples the velocity the following collision produces,
+//                      u* = (sum c f + F_body)/rho (its post-collision momentum), at the support cells
+//                      plane by plane while the planes are in cache (lbm::Lattice::VelocitySample).
+//   2. ib_forcing      reads: u* in the coming supports, body poses and velocities, last step's
+//                      supports; writes: force density (body force + IB force in the supports),
+//                      velocity in the supports, marker forces, supports, no-slip error
 //                      The IB part of the force of the last step is reset to the body force in the
-//                      last supports; the new supports are marked; the velocity the coming collision
-//                      produces, u* = (sum c f + F_body)/rho (its post-collision momentum), is
-//                      computed there; the markers of every body are driven to the rigid surface
-//                      velocity by multi-direct forcing (ibm::direct_forcing, response 1/rho).
+//                      last supports and the planned supports become the current ones (without the
+//                      fluid stage before it, it plans and samples u* itself: the same values); the
+//                      markers of every body are driven to the rigid surface velocity by
+//                      multi-direct forcing (ibm::direct_forcing for the impeller, then each sphere on
+//                      its own dense block, ibm/block_forcing.hpp; response 1/rho).
 //                      Driving u* rather than the collision's own velocity (half the force, response
 //                      1/(2 rho)) avoids a neutral period-two mode in which the IB force alternates
 //                      in sign (seen as a growing oscillation of free spheres).
