@@ -285,6 +285,16 @@ void GridBlock::scatter(const GridView<Real>& g) const {
 template <class Real>
 void GridBlock::gather(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) {
   for (std::size_t r = 0; r < n_runs; ++r) {
+    // The grid lines of a run a few runs ahead (short scattered runs: the hardware prefetchers do
+    // not find them); speed only.
+    if (r + 4 < n_runs)
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t c4 = runs[r + 4].cell, last = c4 + runs[r + 4].count - 1;
+        __builtin_prefetch(g.u[a] + c4, 0);
+        __builtin_prefetch(g.u[a] + last, 0);
+        __builtin_prefetch(g.force[a] + c4, 0);
+        __builtin_prefetch(g.force[a] + last, 0);
+      }
     const std::size_t c = runs[r].cell;
     double* bu = u.data() + 4 * std::size_t(runs[r].offset);
     double* bf = f.data() + 4 * std::size_t(runs[r].offset);

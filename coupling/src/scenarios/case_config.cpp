@@ -106,6 +106,8 @@ void read_fluid(ConfigReader& r, SuspensionConfig& sc) {
   }
   read_collision_section(r, cc);
   sc.body_force = r.get_vec3("fluid.body_force", sc.body_force, -1.0, 1.0, "lattice force density");
+  sc.lattice.prefetch_bytes =
+      int(r.get_int("fluid.prefetch_bytes", sc.lattice.prefetch_bytes, 0, 65536, "bytes"));
 }
 
 } // namespace

@@ -360,7 +360,8 @@ private:
   std::vector<std::array<double, 2>> sphere_error_;
   std::vector<int> sphere_iterations_;
   std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, colour_begin_;
-  StageInfo info_{"ib_forcing", "ibm", "u* in the coming supports, body poses and velocities, last step's supports",
+  StageInfo info_{"ib_forcing", "ibm",
+                  "u* in the coming supports, body poses and velocities, last step's supports",
                   "force density (body force + IB force in the supports), velocity in the supports, marker "
                   "forces, supports"};
 };
@@ -411,8 +412,17 @@ private:
       // phi > 0: the same cells, in the same order, as the whole run would give.
       const double reach = a + 0.5;
       const bool wraps_x = s.box.periodic[0] && sb[1] - sb[0] + 1 >= n[0];
-      for (std::size_t k = s.supports.run_begin[i]; k < s.supports.run_begin[i + 1]; ++k) {
+      const std::size_t k_end = s.supports.run_begin[i + 1];
+      for (std::size_t k = s.supports.run_begin[i]; k < k_end; ++k) {
         const auto& run = s.supports.runs[k];
+        // The velocity lines of a run a few runs ahead: short scattered runs leave the hardware
+        // prefetchers nothing to follow (speed only).
+        if (k + 4 < k_end)
+          for (int ax = 0; ax < 3; ++ax) {
+            const double* v = lat.velocity(ax) + s.supports.runs[k + 4].cell;
+            __builtin_prefetch(v, 0);
+            __builtin_prefetch(v + s.supports.runs[k + 4].count - 1, 0);
+          }
         const int lx0 = int(run.offset % std::uint32_t(nbx)),
                   ly = int((run.offset / std::uint32_t(nbx)) % std::uint32_t(nby)),
                   lz = int(run.offset / (std::uint32_t(nbx) * std::uint32_t(nby)));
