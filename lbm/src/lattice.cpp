@@ -130,7 +130,7 @@ inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (
                             std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
                             Real* uy, Real* uz, const detail::CollisionParams<Real>& p,
                             std::ptrdiff_t prefetch) {
-  // One cache line of cells at a time; before each, the lines `prefetch` elements ahead in the 19
+  // Four cache lines of cells at a time; before each, the lines `prefetch` elements ahead in the 19
   // population streams (with intent to write: a step writes back the lines it reads, slot i of
   // the cells it reads slot opposite(i) of) and the force streams.
   constexpr std::ptrdiff_t line = 64 / std::ptrdiff_t(sizeof(Real));
@@ -139,17 +139,19 @@ inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (
                                          std::uintptr_t(k) * sizeof(Real)); // no pointer past the array
   };
   const bool fetch = prefetch > 0 && x1 - x0 > line; // not for the single face cells of a row
-  for (std::ptrdiff_t xc = x0; xc < x1; xc += line) {
-    const std::ptrdiff_t xe = std::min(x1, xc + line);
-    if (fetch) {
-      for (int i = 0; i < Q; ++i)
-        __builtin_prefetch(ahead(f, so[i] + xc + prefetch), 1);
-      if constexpr (Force) {
-        __builtin_prefetch(ahead(fx, xc + prefetch), 0);
-        __builtin_prefetch(ahead(fy, xc + prefetch), 0);
-        __builtin_prefetch(ahead(fz, xc + prefetch), 0);
+  constexpr std::ptrdiff_t chunk = 4 * line;         // four lines of cells per call (fewer loop tails)
+  for (std::ptrdiff_t xc = x0; xc < x1; xc += chunk) {
+    const std::ptrdiff_t xe = std::min(x1, xc + chunk);
+    if (fetch)
+      for (std::ptrdiff_t k = xc + prefetch; k < xe + prefetch; k += line) {
+        for (int i = 0; i < Q; ++i)
+          __builtin_prefetch(ahead(f, so[i] + k), 1);
+        if constexpr (Force) {
+          __builtin_prefetch(ahead(fx, k), 0);
+          __builtin_prefetch(ahead(fy, k), 0);
+          __builtin_prefetch(ahead(fz, k), 0);
+        }
       }
-    }
     collide_cells<Real, Op, Force, StoreU>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz, p);
   }
 }

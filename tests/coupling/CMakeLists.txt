@@ -1,5 +1,6 @@
 # Unit tests of libcoupling (label `coupling`); they link only lbmix::coupling (design.md rule).
 add_executable(test_coupling
+  benchmarks_test.cpp
   case_config_test.cpp
   config_test.cpp
   output_test.cpp

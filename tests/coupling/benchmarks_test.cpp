@@ -1,0 +1,75 @@
+// `lbmix bench coupled` (run_coupled_benchmark): the figures it promises, from a small case, and
+// its refusals. Timings themselves are not tested (benchmarks, not timed tests).
+#include "coupling/errors.hpp"
+#include "coupling/scenarios/benchmarks.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+namespace lbmix::coupling {
+namespace {
+
+std::filesystem::path small_case() {
+  const auto path = std::filesystem::temp_directory_path() / "lbmix_bench_coupled_small.toml";
+  std::ofstream(path) << R"([domain]
+size = [24, 24, 24]
+
+[fluid]
+nu = 0.01
+
+[particles]
+gravity = [0.0, 0.0, -1e-6]
+
+[[spheres]]
+position = [8.0, 8.0, 8.0]
+radius = 3.0
+input_radius = 2.6
+density = 2.5
+
+[[spheres]]
+position = [16.5, 15.0, 16.0]
+radius = 3.0
+input_radius = 2.6
+density = 2.5
+)";
+  return path;
+}
+
+TEST(BenchCoupled, ReportsStagesFluidAloneAndRatios) {
+  CoupledBenchmarkConfig cfg;
+  cfg.case_file = small_case().string();
+  cfg.warmup = 1;
+  cfg.steps = 5; // not a multiple of the interleaving block
+  cfg.threads = 1;
+  const auto figures = run_coupled_benchmark(cfg);
+  std::map<std::string, double> f(figures.begin(), figures.end());
+  for (const char* k : {"cells", "spheres", "markers", "threads", "timed_steps", "step_wall_s",
+                        "time_fluid_s", "time_ibm_s", "time_particles_s", "time_fluid_only_s",
+                        "time_ib_forcing_s", "ibm_particles_over_fluid", "step_over_fluid_only", "mlups"})
+    ASSERT_TRUE(f.count(k)) << k;
+  EXPECT_EQ(f["cells"], 24.0 * 24 * 24);
+  EXPECT_EQ(f["spheres"], 2.0);
+  EXPECT_GT(f["markers"], 100.0);
+  EXPECT_EQ(f["timed_steps"], 5.0);
+  EXPECT_GT(f["time_fluid_only_s"], 0.0);
+  // The two ratios are one figure seen two ways: (step - fluid)/fluid and step/fluid.
+  EXPECT_NEAR(f["step_over_fluid_only"] - f["ibm_particles_over_fluid"], 1.0, 1e-12);
+  EXPECT_NEAR(f["step_over_fluid_only"], f["step_wall_s"] * 5.0 / f["time_fluid_only_s"], 1e-9);
+}
+
+TEST(BenchCoupled, RefusesCaseAndTankTogetherAndBadCounts) {
+  CoupledBenchmarkConfig cfg;
+  cfg.case_file = small_case().string();
+  cfg.tank = "demo";
+  EXPECT_THROW(run_coupled_benchmark(cfg), InputError);
+  cfg.tank.clear();
+  cfg.steps = 0;
+  EXPECT_THROW(run_coupled_benchmark(cfg), InputError);
+}
+
+} // namespace
+} // namespace lbmix::coupling
