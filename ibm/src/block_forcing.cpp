@@ -55,10 +55,12 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
   block_stencils<K>(grid_n, periodic, inv_h, b, m, first, last, s);
   const std::size_t nx = std::size_t(b.n[0]), nxy = nx * std::size_t(b.n[1]);
   const std::size_t count = last - first;
-  // Per marker, the W^2 (z, y) row weights w_z w_y with their row starts, and the W x weights: the
-  // x nodes of a row are consecutive unless the block wraps a periodic x axis whole (then the
-  // general path with W^3 indices).
-  const bool rows = !(periodic[0] && b.n[0] == grid_n[0]);
+  // Per marker, the W^2 (z, y) row weights w_z w_y with their row starts, and the W x weights on
+  // W consecutive nodes from the row start. A wall on x cuts a stencil: its nodes beyond the wall
+  // carry weight 0 and were clamped into the block, so the row start is moved to keep the nodes
+  // with weight inside W consecutive ones. A block that wraps a periodic x axis whole (or is
+  // narrower than W) takes the general path with W^3 indices.
+  const bool rows = !(periodic[0] && b.n[0] == grid_n[0]) && b.n[0] >= W;
   constexpr int W2 = W * W;
   if (rows) {
     s.w3.resize(count * (W2 + W));
@@ -73,14 +75,30 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     if (rows) {
       double* wl = &s.w3[l * (W2 + W)];
       std::uint32_t* il = &s.i3[l * W2];
+      bool consecutive = true;
+      int lowest = ix[0]; // the lowest x node with a weight
+      bool any = false;
+      for (int k = 0; k < W; ++k) {
+        consecutive = consecutive && ix[k] == ix[0] + k;
+        if (w[k] != 0.0 && (!any || ix[k] < lowest)) {
+          lowest = ix[k];
+          any = true;
+        }
+      }
+      const int x0 = consecutive ? ix[0] : std::clamp(lowest, 0, b.n[0] - W);
+      for (int kx = 0; kx < W; ++kx)
+        wl[W2 + kx] = 0.0;
+      for (int k = 0; k < W; ++k) {
+        const int j = ix[k] - x0; // outside [0, W) only for a clamped node of weight 0
+        if (j >= 0 && j < W)
+          wl[W2 + j] += w[k];
+      }
       for (int kz = 0; kz < W; ++kz)
         for (int ky = 0; ky < W; ++ky) {
           wl[kz * W + ky] = w[2 * W + kz] * w[W + ky];
           il[kz * W + ky] = std::uint32_t(std::size_t(ix[2 * W + kz]) * nxy + std::size_t(ix[W + ky]) * nx +
-                                          std::size_t(ix[0]));
+                                          std::size_t(x0));
         }
-      for (int kx = 0; kx < W; ++kx)
-        wl[W2 + kx] = w[kx];
       continue;
     }
     double* wl = &s.w3[l * W3];

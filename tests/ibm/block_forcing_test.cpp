@@ -94,6 +94,17 @@ TEST(BlockForcing, EqualsTheGlobalForcingAtAWall) {
           Kernel::Roma3); // 0.1 above the floor plane
 }
 
+// Walls along x cut the stencils of the rows (their nodes beyond the wall have weight 0): at the
+// low and the high x wall, and in a corner of three walls (the block's last row).
+TEST(BlockForcing, EqualsTheGlobalForcingAtXWallsAndInACorner) {
+  for (Kernel k : {Kernel::Roma3, Kernel::Peskin4, Kernel::Linear2}) {
+    compare({{30, 30, 30}, {false, true, true}, {6.2, 14.6, 15.1}, 6.0}, k);
+    compare({{30, 30, 30}, {false, true, true}, {22.8, 14.6, 15.1}, 6.0}, k);
+    compare({{30, 30, 30}, {false, false, false}, {22.8, 22.9, 22.7}, 6.0}, k);
+    compare({{30, 30, 30}, {false, false, false}, {6.1, 6.3, 6.2}, 6.0}, k);
+  }
+}
+
 TEST(BlockForcing, EqualsTheGlobalForcingWhenTheBlockSpansAPeriodicAxis) {
   compare({{14, 30, 30}, {true, true, true}, {3.1, 14.2, 15.5}, 4.5}, Kernel::Roma3);
 }

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <functional>
 #include <omp.h>
+#include <optional>
 
 namespace lbmix::coupling {
 
@@ -24,7 +25,8 @@ struct Timing {
 
 // Times `steps` coupled steps after `warmup` ones and as many plain fluid steps of the same lattice
 // (populations and force field as the coupled steps leave them), interleaved in blocks of a few
-// steps each, so that a shared machine's slow and fast spells fall on both alike.
+// steps each, so that a shared machine's slow and fast spells fall on both alike. The plain steps
+// advance the fluid with the bodies held: the state afterwards is a benchmark's, not a simulation's.
 Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) {
   TimeStep step = make_coupled_step(state);
   for (int k = 0; k < warmup; ++k)
@@ -102,9 +104,9 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
     };
   }
   omp_set_num_threads(threads);
-  SystemState first = make();
-  const double cells = double(first.fluid->cells());
-  const double spheres = double(first.spheres.size()), markers = double(first.markers.size());
+  std::optional<SystemState> first(make());
+  const double cells = double(first->fluid->cells());
+  const double spheres = double(first->spheres.size()), markers = double(first->markers.size());
   auto add = [&](const std::string& suffix, const Timing& t) {
     out.emplace_back("step_wall_s" + suffix, t.step_s);
     for (const auto& [name, sec] : t.stages)
@@ -128,7 +130,8 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
   if (cfg.log)
     *cfg.log << fmt::format("coupled step of {}, {} threads: {} warm-up + {} timed steps\n", name, threads,
                             cfg.warmup, cfg.steps);
-  const Timing tn = time_steps(first, cfg.warmup, cfg.steps, cfg.log);
+  const Timing tn = time_steps(*first, cfg.warmup, cfg.steps, cfg.log);
+  first.reset(); // one state at a time (the thread scan builds another)
   add("", tn);
   if (cfg.thread_scan) {
     if (threads == 1) {

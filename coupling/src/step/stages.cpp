@@ -72,13 +72,17 @@ void for_box_rows(const lbm::Lattice<double>& lat, const std::array<int, 6>& b, 
 void plan_supports(SystemState& s) {
   auto& lat = *s.fluid;
   auto& sup = s.supports;
-  // (Runs are short, a dozen cells: plain loops, not a memset call per run.)
+  // The mask marks the current supports, or a plan not adopted yet (a stage list that runs the
+  // fluid stage twice before a forcing). (Runs are short, a dozen cells: plain loops, not a memset
+  // call per run.)
   std::uint8_t* mask = sup.mask.data();
-  for (const auto& r : sup.runs)
+  const IbSupportCells& marked = sup.next_marked ? sup.next : static_cast<const IbSupportCells&>(sup);
+  for (const auto& r : marked.runs)
     for (std::uint32_t k = 0; k < r.count; ++k)
       mask[r.cell + k] = 0;
-  for (const auto idx : sup.body_cells)
+  for (const auto idx : marked.body_cells)
     mask[idx] = 0;
+  sup.next_marked = true;
   auto& next = sup.next;
   next.sphere_box.clear();
   next.sphere_ball.clear();
@@ -160,6 +164,7 @@ void adopt_supports(SystemState& s) {
     for (int a = 0; a < 3; ++a)
       lat.force(a)[idx] = bf[a];
   std::swap(static_cast<IbSupportCells&>(sup), sup.next);
+  sup.next_marked = false;
 }
 
 // ---------------------------------------------------------------------------------------------

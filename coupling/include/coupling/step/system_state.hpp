@@ -142,6 +142,7 @@ struct IbSupports : IbSupportCells {
   std::vector<std::uint8_t> mask;
   IbSupportCells next;
   long long planned_step = -1;
+  bool next_marked = false; // the mask marks `next` (planned, not adopted yet)
 };
 
 // Appends the row runs of `ball` inside `box` to `out` (see IbSupports), in z, y, x order.
