@@ -382,14 +382,9 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     for (int z = 0; z < nz; ++z)
       for (int y = 0; y < ny; ++y)
         row_step(y, z);
-    if (sample) {
-      const bool even_after = !even;
-#pragma omp parallel for collapse(2) schedule(static) if (parallel)
-      for (int z = 0; z < nz; ++z)
-        for (int y = 0; y < ny; ++y)
-          sample_row(y, z, even_after, sample->mask, sample->force_weight, &sample->force, nullptr,
-                     velocity_[0].data(), velocity_[1].data(), velocity_[2].data());
-    }
+    if (sample)
+      sample_all(!even, sample->mask, sample->force_weight, &sample->force, nullptr, velocity_[0].data(),
+                 velocity_[1].data(), velocity_[2].data());
     return;
   }
   // A step touches the planes z - 1 .. z + 1 of a cell (the odd step reads and writes the
@@ -416,7 +411,8 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   cost.assign(std::size_t(nz) + 1, 0.0);
   for (int z = 0; z < nz; ++z)
     cost[std::size_t(z) + 1] = cost[std::size_t(z)] + plane_seconds_[std::size_t(z)];
-  std::vector<int> block(std::size_t(threads) + 1, nz);
+  std::vector<int>& block = plane_block_;
+  block.assign(std::size_t(threads) + 1, nz);
   block[0] = 0;
   for (int t = 1; t < threads; ++t) {
     const double target = cost[std::size_t(nz)] * t / threads;
@@ -528,12 +524,18 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
 template <class Real>
 void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask,
                                         double force_weight) const {
+  sample_all(time_ % 2 == 0, mask, force_weight, nullptr, rho, ux, uy, uz);
+}
+
+template <class Real>
+void Lattice<Real>::sample_all(bool even, const std::uint8_t* mask, double force_weight,
+                               const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy,
+                               Real* uz) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
-  const bool even = time_ % 2 == 0;
 #pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y)
-      sample_row(y, z, even, mask, force_weight, nullptr, rho, ux, uy, uz);
+      sample_row(y, z, even, mask, force_weight, const_force, rho, ux, uy, uz);
 }
 
 template <class Real>

@@ -122,6 +122,9 @@ private:
   void populations_at(std::size_t idx, Real (&f)[d3q19::Q], bool even) const;
   // The masked velocity of compute_macroscopic over row (y, z), at parity `even`, with the force
   // density of the field (const_force null) or the constant *const_force.
+  // sample_row over every row, in parallel.
+  void sample_all(bool even, const std::uint8_t* mask, double force_weight,
+                  const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
   void sample_row(int y, int z, bool even, const std::uint8_t* mask, double force_weight,
                   const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
 
@@ -135,6 +138,7 @@ private:
   // Sampled steps: each z plane's share of the step's time (a running mean, 1 on average), which
   // balances the threads' blocks of planes; scratch for the partition.
   std::vector<double> plane_seconds_, plane_cost_, plane_took_;
+  std::vector<int> plane_block_;
 };
 
 template <class Real>
