@@ -28,6 +28,13 @@ for k in 1 2 3; do
   if [ $started = 0 ]; then
     "$lbmix" run "$case_file" --output "$work/killed" -q & pid=$!
     started=1
+    # The first kill comes after the first checkpoint: a kill before it leaves nothing to resume
+    # (on a fast machine the random moment can fall in the start-up).
+    for _ in $(seq 600); do
+      [ -f "$work/killed/checkpoint.h5" ] && break
+      kill -0 $pid 2>/dev/null || break
+      sleep 0.01
+    done
   else
     "$lbmix" run "$case_file" --resume "$work/killed" -q & pid=$!
   fi
