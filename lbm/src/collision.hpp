@@ -23,18 +23,61 @@ struct CollisionParams {
 template <class Real>
 CollisionParams<Real> make_params(const CollisionConfig& c);
 
-// Zeroth and first moments with the half-force shift.
+// The sums below are written for loops that the compiler unrolls fully (#pragma GCC unroll), so
+// that the lattice velocity components are constants and the branches on them fold away.
+
+// s += c v for a lattice component c in {-1, 0, 1}: an add, a subtract or nothing. The same value
+// as the multiply-add s + c v to the last bit (the product by +-1 is exact, and adding the zero
+// product leaves s unchanged up to the sign of a zero s) without its multiplications by zero.
 template <class Real>
-inline void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Real& ux, Real& uy, Real& uz) {
+inline void add_scaled(int c, Real& s, Real v) {
+  if (c == 1)
+    s += v;
+  else if (c == -1)
+    s -= v;
+}
+
+// c_i . (x, y, z) with only the non-zero components of c_i, in x, y, z order: the value of the
+// full sum (cx x + cy y) + cz z to the last bit (see add_scaled), in at most one add.
+template <class Real>
+inline Real cdot(int i, Real x, Real y, Real z) {
+  const int cx = d3q19::c[i][0], cy = d3q19::c[i][1], cz = d3q19::c[i][2];
+  if (cx != 0) {
+    Real s = cx == 1 ? x : -x;
+    add_scaled(cy, s, y);
+    add_scaled(cz, s, z);
+    return s;
+  }
+  if (cy != 0) {
+    Real s = cy == 1 ? y : -y;
+    add_scaled(cz, s, z);
+    return s;
+  }
+  if (cz != 0)
+    return cz == 1 ? z : -z;
+  return Real(0);
+}
+
+// The density and momentum sums rho = sum f_i, j = sum c_i f_i over the 19 populations in index
+// order, without the multiplications by zero (add_scaled).
+template <class Real>
+inline void moment_sums(const Real (&f)[Q], Real& rho, Real& jx, Real& jy, Real& jz) {
   rho = 0;
-  Real jx = 0, jy = 0, jz = 0;
+  jx = jy = jz = 0;
 #pragma GCC unroll 19
   for (int i = 0; i < Q; ++i) {
     rho += f[i];
-    jx += Real(d3q19::c[i][0]) * f[i];
-    jy += Real(d3q19::c[i][1]) * f[i];
-    jz += Real(d3q19::c[i][2]) * f[i];
+    add_scaled(d3q19::c[i][0], jx, f[i]);
+    add_scaled(d3q19::c[i][1], jy, f[i]);
+    add_scaled(d3q19::c[i][2], jz, f[i]);
   }
+}
+
+// Zeroth and first moments with the half-force shift.
+template <class Real>
+inline void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Real& ux, Real& uy, Real& uz) {
+  Real jx, jy, jz;
+  moment_sums(f, rho, jx, jy, jz);
   const Real inv = Real(1) / rho;
   ux = (jx + Real(0.5) * Fx) * inv;
   uy = (jy + Real(0.5) * Fy) * inv;
@@ -57,11 +100,10 @@ struct Trt {
       f[0] += -wp * (f[0] - feq) + (Force ? fp * Real(d3q19::w[0]) * Real(-3) * uF : Real(0));
     }
 #pragma GCC unroll 9
-    for (int k = 1; k < Q; k += 2) {
-      const int i = k, j = k + 1; // c_j = -c_i
-      const Real cx = Real(d3q19::c[i][0]), cy = Real(d3q19::c[i][1]), cz = Real(d3q19::c[i][2]);
+    for (int i = 1; i < Q; i += 2) {
+      const int j = i + 1; // c_j = -c_i
       const Real w = Real(d3q19::w[i]);
-      const Real cu = cx * ux + cy * uy + cz * uz;
+      const Real cu = cdot(i, ux, uy, uz);
       const Real eqp = w * rho * (Real(1) + Real(4.5) * cu * cu - usq15);
       const Real eqm = w * rho * Real(3) * cu;
       const Real fpl = Real(0.5) * (f[i] + f[j]);
@@ -69,7 +111,7 @@ struct Trt {
       Real even = -wp * (fpl - eqp);
       Real odd = -wm * (fmi - eqm);
       if constexpr (Force) {
-        const Real cF = cx * Fx + cy * Fy + cz * Fz;
+        const Real cF = cdot(i, Fx, Fy, Fz);
         even += fp * w * (Real(9) * cu * cF - Real(3) * uF);
         odd += fm * w * Real(3) * cF;
       }
@@ -133,15 +175,15 @@ struct Mrt {
     Real d[Q], src[Q];
 #pragma GCC unroll 19
     for (int i = 0; i < Q; ++i) {
-      const Real cx = Real(d3q19::c[i][0]), cy = Real(d3q19::c[i][1]), cz = Real(d3q19::c[i][2]);
       const Real w = Real(d3q19::w[i]);
-      const Real cu = cx * ux + cy * uy + cz * uz;
+      const Real cu = cdot(i, ux, uy, uz);
       d[i] = f[i] - w * rho * (Real(1) + Real(3) * cu + Real(4.5) * cu * cu - usq15);
       if constexpr (Force) {
-        const Real cF = cx * Fx + cy * Fy + cz * Fz;
+        const Real cF = cdot(i, Fx, Fy, Fz);
         src[i] = w * (Real(3) * (cF - uF) + Real(9) * cu * cF);
       }
     }
+    // The basis' zero entries skipped (exact: their products add nothing).
     Real y[Q];
 #pragma GCC unroll 19
     for (int k = 0; k < Q; ++k) {

@@ -115,7 +115,7 @@ Geometry make_geometry(const LatticeConfig& cfg, std::size_t stride) {
   return g;
 }
 
-template <class Real, class Op, bool Force, bool StoreU>
+template <class Real, class Op, bool Force, bool StoreU, bool Shift>
 inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
                           const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
                           std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
@@ -139,6 +139,11 @@ inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (
                                          std::uintptr_t(k) * sizeof(Real)); // no pointer past the array
   };
   const bool fetch = prefetch > 0 && x1 - x0 > line; // not for the single face cells of a row
+  // Most links carry no wall term (all but those of a moving wall): those segments skip the 38
+  // additions of zeros per cell (the same values: populations are never -0).
+  bool shift = false;
+  for (int i = 0; i < Q; ++i)
+    shift = shift || sa[i] != Real(0) || wa[i] != Real(0);
   constexpr std::ptrdiff_t chunk = 4 * line;         // four lines of cells per call (fewer loop tails)
   for (std::ptrdiff_t xc = x0; xc < x1; xc += chunk) {
     const std::ptrdiff_t xe = std::min(x1, xc + chunk);
@@ -152,11 +157,14 @@ inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (
           __builtin_prefetch(ahead(fz, k), 0);
         }
       }
-    collide_cells<Real, Op, Force, StoreU>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz, p);
+    if (shift)
+      collide_cells<Real, Op, Force, StoreU, true>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz, p);
+    else
+      collide_cells<Real, Op, Force, StoreU, false>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz, p);
   }
 }
 
-template <class Real, class Op, bool Force, bool StoreU>
+template <class Real, class Op, bool Force, bool StoreU, bool Shift>
 inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
                           const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
                           std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
@@ -166,7 +174,7 @@ inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&s
     Real g[Q];
 #pragma GCC unroll 19
     for (int i = 0; i < Q; ++i)
-      g[i] = f[so[i] + x] + sa[i];
+      g[i] = Shift ? f[so[i] + x] + sa[i] : f[so[i] + x];
     Real Fx = 0, Fy = 0, Fz = 0;
     if constexpr (Force) {
       Fx = fx[x];
@@ -182,7 +190,7 @@ inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&s
     }
 #pragma GCC unroll 19
     for (int i = 0; i < Q; ++i)
-      f[wo[i] + x] = g[i] + wa[i];
+      f[wo[i] + x] = Shift ? g[i] + wa[i] : g[i];
   }
 }
 
@@ -589,15 +597,12 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     const std::size_t end = idx + len;
 #pragma omp simd
     for (std::size_t c = idx; c < end; ++c) {
-      Real r = 0, jx = 0, jy = 0, jz = 0;
+      Real g[Q];
 #pragma GCC unroll 19
-      for (int i = 0; i < Q; ++i) {
-        const Real p = fd[std::ptrdiff_t(c) + slot[i]];
-        r += p;
-        jx += Real(d3q19::c[i][0]) * p;
-        jy += Real(d3q19::c[i][1]) * p;
-        jz += Real(d3q19::c[i][2]) * p;
-      }
+      for (int i = 0; i < Q; ++i)
+        g[i] = fd[std::ptrdiff_t(c) + slot[i]];
+      Real r, jx, jy, jz;
+      detail::moment_sums(g, r, jx, jy, jz);
       Real fx = Real(0), fy = Real(0), fz = Real(0);
       if (ConstF) {
         fx = cf[0];
