@@ -9,6 +9,11 @@
 
 #include <array>
 
+// The kernels below run inside the vectorised per-row loops of lattice.cpp: they must be inlined
+// there (a call leaves the loop scalar), and with their loops unrolled they look larger to the
+// inliner than they are once the branches on the constant lattice velocities have folded.
+#define LBMIX_KERNEL_INLINE inline __attribute__((always_inline))
+
 namespace lbmix::lbm::detail {
 
 using d3q19::Q;
@@ -30,7 +35,7 @@ CollisionParams<Real> make_params(const CollisionConfig& c);
 // as the multiply-add s + c v to the last bit (the product by +-1 is exact, and adding the zero
 // product leaves s unchanged up to the sign of a zero s) without its multiplications by zero.
 template <class Real>
-inline void add_scaled(int c, Real& s, Real v) {
+LBMIX_KERNEL_INLINE void add_scaled(int c, Real& s, Real v) {
   if (c == 1)
     s += v;
   else if (c == -1)
@@ -40,7 +45,7 @@ inline void add_scaled(int c, Real& s, Real v) {
 // c_i . (x, y, z) with only the non-zero components of c_i, in x, y, z order: the value of the
 // full sum (cx x + cy y) + cz z to the last bit (see add_scaled), in at most one add.
 template <class Real>
-inline Real cdot(int i, Real x, Real y, Real z) {
+LBMIX_KERNEL_INLINE Real cdot(int i, Real x, Real y, Real z) {
   const int cx = d3q19::c[i][0], cy = d3q19::c[i][1], cz = d3q19::c[i][2];
   if (cx != 0) {
     Real s = cx == 1 ? x : -x;
@@ -61,7 +66,7 @@ inline Real cdot(int i, Real x, Real y, Real z) {
 // The density and momentum sums rho = sum f_i, j = sum c_i f_i over the 19 populations in index
 // order, without the multiplications by zero (add_scaled).
 template <class Real>
-inline void moment_sums(const Real (&f)[Q], Real& rho, Real& jx, Real& jy, Real& jz) {
+LBMIX_KERNEL_INLINE void moment_sums(const Real (&f)[Q], Real& rho, Real& jx, Real& jy, Real& jz) {
   rho = 0;
   jx = jy = jz = 0;
 #pragma GCC unroll 19
@@ -75,7 +80,7 @@ inline void moment_sums(const Real (&f)[Q], Real& rho, Real& jx, Real& jy, Real&
 
 // Zeroth and first moments with the half-force shift.
 template <class Real>
-inline void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Real& ux, Real& uy, Real& uz) {
+LBMIX_KERNEL_INLINE void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Real& ux, Real& uy, Real& uz) {
   Real jx, jy, jz;
   moment_sums(f, rho, jx, jy, jz);
   const Real inv = Real(1) / rho;
@@ -88,7 +93,7 @@ inline void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Re
 // omega_minus == omega_plus (identical arithmetic to the single-rate form).
 struct Trt {
   template <class Real, bool Force>
-  static inline void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p,
+  static LBMIX_KERNEL_INLINE void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p,
                              Real& rho, Real& ux, Real& uy, Real& uz) {
     moments(f, Fx, Fy, Fz, rho, ux, uy, uz);
     const Real wp = p.omega_plus, wm = p.omega_minus;
@@ -167,7 +172,7 @@ inline constexpr MrtBasis mrt_basis = make_mrt_basis();
 // f* = f - M^-1 [S M (f - f_eq) - (I - S/2) M F_guo]. Conserved moments drop out exactly.
 struct Mrt {
   template <class Real, bool Force>
-  static inline void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p,
+  static LBMIX_KERNEL_INLINE void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p,
                              Real& rho, Real& ux, Real& uy, Real& uz) {
     moments(f, Fx, Fy, Fz, rho, ux, uy, uz);
     const Real usq15 = Real(1.5) * (ux * ux + uy * uy + uz * uz);

@@ -597,12 +597,15 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     const std::size_t end = idx + len;
 #pragma omp simd
     for (std::size_t c = idx; c < end; ++c) {
-      Real g[Q];
+      Real r = 0, jx = 0, jy = 0, jz = 0; // detail::moment_sums over the populations in place
 #pragma GCC unroll 19
-      for (int i = 0; i < Q; ++i)
-        g[i] = fd[std::ptrdiff_t(c) + slot[i]];
-      Real r, jx, jy, jz;
-      detail::moment_sums(g, r, jx, jy, jz);
+      for (int i = 0; i < Q; ++i) {
+        const Real p = fd[std::ptrdiff_t(c) + slot[i]];
+        r += p;
+        detail::add_scaled(d3q19::c[i][0], jx, p);
+        detail::add_scaled(d3q19::c[i][1], jy, p);
+        detail::add_scaled(d3q19::c[i][2], jz, p);
+      }
       Real fx = Real(0), fy = Real(0), fz = Real(0);
       if (ConstF) {
         fx = cf[0];
