@@ -72,8 +72,10 @@ struct LatticeConfig {
   // Software prefetch distance of the step, bytes ahead in every population and force stream
   // (0: none, the hardware prefetchers alone). A step walks 19 population streams (and 3 force
   // streams) at once, more than the hardware prefetchers follow; `lbmix bench lbm` measures the
-  // gain (prefetch_speedup_*): 512 B, 8 lines ahead, was best on the AMD EPYC kind.
-  int prefetch_bytes = 512;
+  // gain (prefetch_speedup_*). On the AMD EPYC kind 256 B (4 lines, one chunk of double cells
+  // ahead) was best of 128 .. 1024 B once the collision lost its products by zero (512 B before:
+  // the faster kernel wants its lines sooner); float showed no clear optimum between 256 and 512.
+  int prefetch_bytes = 256;
 };
 
 // Throws std::invalid_argument with a message that names the offending setting and the
