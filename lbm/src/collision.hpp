@@ -80,7 +80,8 @@ LBMIX_KERNEL_INLINE void moment_sums(const Real (&f)[Q], Real& rho, Real& jx, Re
 
 // Zeroth and first moments with the half-force shift.
 template <class Real>
-LBMIX_KERNEL_INLINE void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Real& ux, Real& uy, Real& uz) {
+LBMIX_KERNEL_INLINE void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, Real& rho, Real& ux, Real& uy,
+                                 Real& uz) {
   Real jx, jy, jz;
   moment_sums(f, rho, jx, jy, jz);
   const Real inv = Real(1) / rho;
@@ -93,8 +94,9 @@ LBMIX_KERNEL_INLINE void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, 
 // omega_minus == omega_plus (identical arithmetic to the single-rate form).
 struct Trt {
   template <class Real, bool Force>
-  static LBMIX_KERNEL_INLINE void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p,
-                             Real& rho, Real& ux, Real& uy, Real& uz) {
+  static LBMIX_KERNEL_INLINE void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz,
+                                          const CollisionParams<Real>& p, Real& rho, Real& ux, Real& uy,
+                                          Real& uz) {
     moments(f, Fx, Fy, Fz, rho, ux, uy, uz);
     const Real wp = p.omega_plus, wm = p.omega_minus;
     const Real usq15 = Real(1.5) * (ux * ux + uy * uy + uz * uz);
@@ -172,8 +174,9 @@ inline constexpr MrtBasis mrt_basis = make_mrt_basis();
 // f* = f - M^-1 [S M (f - f_eq) - (I - S/2) M F_guo]. Conserved moments drop out exactly.
 struct Mrt {
   template <class Real, bool Force>
-  static LBMIX_KERNEL_INLINE void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz, const CollisionParams<Real>& p,
-                             Real& rho, Real& ux, Real& uy, Real& uz) {
+  static LBMIX_KERNEL_INLINE void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz,
+                                          const CollisionParams<Real>& p, Real& rho, Real& ux, Real& uy,
+                                          Real& uz) {
     moments(f, Fx, Fy, Fz, rho, ux, uy, uz);
     const Real usq15 = Real(1.5) * (ux * ux + uy * uy + uz * uz);
     const Real uF = Force ? ux * Fx + uy * Fy + uz * Fz : Real(0);
@@ -188,7 +191,8 @@ struct Mrt {
         src[i] = w * (Real(3) * (cF - uF) + Real(9) * cu * cF);
       }
     }
-    // The basis' zero entries skipped (exact: their products add nothing).
+    // The basis products in full: skipping the basis' zero entries moved MRT runs by 1e-16 (the
+    // compiler then contracts the remaining products differently), so they stay.
     Real y[Q];
 #pragma GCC unroll 19
     for (int k = 0; k < Q; ++k) {

@@ -144,7 +144,7 @@ inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (
   bool shift = false;
   for (int i = 0; i < Q; ++i)
     shift = shift || sa[i] != Real(0) || wa[i] != Real(0);
-  constexpr std::ptrdiff_t chunk = 4 * line;         // four lines of cells per call (fewer loop tails)
+  constexpr std::ptrdiff_t chunk = 4 * line; // four lines of cells per call (fewer loop tails)
   for (std::ptrdiff_t xc = x0; xc < x1; xc += chunk) {
     const std::ptrdiff_t xe = std::min(x1, xc + chunk);
     if (fetch)
