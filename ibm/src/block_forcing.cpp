@@ -201,12 +201,25 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
         acc[a] += sum[4 * kx + a];
   };
 
-  auto interpolate = [&](double& emax, double& esum) {
+  // The markers' summed forces into the force density, f += S F (marker l's share).
+  double* f4 = b.f.data();
+  auto spread_force = [&](std::size_t l) {
+    const std::size_t g = first + l;
+    const double scale = m.area[g] * area_to_volume;
+    const double gv[4] = {m.force[0][g] * scale, m.force[1][g] * scale, m.force[2][g] * scale, 0.0};
+    spread4(f4, l, gv);
+  };
+  // The interpolation and the no-slip error; with_force: the last one (no sweep follows), which
+  // also spreads each marker's force while its stencil is at hand (it reads the velocity only and
+  // writes the force only: the same values as two passes).
+  auto interpolate = [&](double& emax, double& esum, bool with_force) {
     emax = 0.0;
     esum = 0.0;
     for (std::size_t l = 0; l < count; ++l) {
       double acc[4] = {0.0, 0.0, 0.0, 0.0};
       interpolate4(l, acc);
+      if (with_force)
+        spread_force(l);
       const std::size_t g = first + l;
       m.u_interp[0][g] = acc[0];
       m.u_interp[1][g] = acc[1];
@@ -223,10 +236,12 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
   // The sweeps update the velocity only (u += response S dF); the force density takes the
   // markers' summed forces in one spreading at the end (f += S F), the same sum in another order.
   BlockForcingResult r;
+  bool force_spread = false;
   for (int it = 0;; ++it) {
     if (it == cfg.max_iterations && !cfg.measure_final_error)
       break;
-    interpolate(r.max_error, r.sum_sq_error);
+    force_spread = it == cfg.max_iterations; // the final measurement
+    interpolate(r.max_error, r.sum_sq_error, force_spread);
     if (it == cfg.max_iterations || r.max_error < cfg.tolerance)
       break;
     // dF = (U_target - U)/response; F += dF; u += response S dF.
@@ -244,13 +259,9 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     }
     ++r.iterations;
   }
-  double* f4 = b.f.data();
-  for (std::size_t l = 0; l < count; ++l) {
-    const std::size_t g = first + l;
-    const double scale = m.area[g] * area_to_volume;
-    const double gv[4] = {m.force[0][g] * scale, m.force[1][g] * scale, m.force[2][g] * scale, 0.0};
-    spread4(f4, l, gv);
-  }
+  if (!force_spread)
+    for (std::size_t l = 0; l < count; ++l)
+      spread_force(l);
   return r;
 }
 
