@@ -234,7 +234,8 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
   };
 
   // The sweeps update the velocity only (u += response S dF); the force density takes the
-  // markers' summed forces in one spreading at the end (f += S F), the same sum in another order.
+  // markers' summed forces in one spreading after them (f += S F; in the pass of the final
+  // interpolation when there is one), the same sum in another order.
   BlockForcingResult r;
   bool force_spread = false;
   for (int it = 0;; ++it) {

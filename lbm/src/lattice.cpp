@@ -597,7 +597,9 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     const std::size_t end = idx + len;
 #pragma omp simd
     for (std::size_t c = idx; c < end; ++c) {
-      Real r = 0, jx = 0, jy = 0, jz = 0; // detail::moment_sums over the populations in place
+      // detail::moment_sums written out over the populations in place (through a temporary array
+      // of the 19 values the loop did not vectorise).
+      Real r = 0, jx = 0, jy = 0, jz = 0;
 #pragma GCC unroll 19
       for (int i = 0; i < Q; ++i) {
         const Real p = fd[std::ptrdiff_t(c) + slot[i]];

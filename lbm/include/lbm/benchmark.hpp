@@ -21,8 +21,8 @@ struct BenchmarkConfig {
   int threads = 0;          // 0: OpenMP default
   bool thread_scan = false; // also measure 1 .. threads-1 threads (speed-up vs bandwidth ratio)
   bool with_force = false;  // include the Guo force field (24 or 12 B/cell more traffic)
-  int prefetch_bytes = 256; // the lattice's software prefetch distance (LatticeConfig); the same
-                            // lattice without it is timed too, in the same run (prefetch_speedup_*)
+  int prefetch_bytes = LatticeConfig{}.prefetch_bytes; // the lattice's software prefetch distance;
+  // the same lattice without it is timed too, in the same run (prefetch_speedup_*)
   std::size_t stream_bytes = std::size_t(1) << 30;
   std::ostream* log = nullptr; // progress lines
 };

@@ -120,11 +120,11 @@ private:
   void run_step(const VelocitySample* sample);
   // populations() at the given parity of the step count (even: after an even number of steps).
   void populations_at(std::size_t idx, Real (&f)[d3q19::Q], bool even) const;
-  // The masked velocity of compute_macroscopic over row (y, z), at parity `even`, with the force
-  // density of the field (const_force null) or the constant *const_force.
   // sample_row over every row, in parallel.
   void sample_all(bool even, const std::uint8_t* mask, double force_weight,
                   const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
+  // The masked velocity of compute_macroscopic over row (y, z), at parity `even`, with the force
+  // density of the field (const_force null) or the constant *const_force.
   void sample_row(int y, int z, bool even, const std::uint8_t* mask, double force_weight,
                   const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
 
