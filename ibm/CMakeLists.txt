@@ -3,3 +3,6 @@ lbmix_add_library(ibm
           src/transfer.cpp src/direct_forcing.cpp src/benchmark.cpp src/pitched_blade_turbine.cpp
           src/marker_spacing.cpp src/block_forcing.cpp
   PUBLIC_DEPS OpenMP::OpenMP_CXX)
+# The stencil weights of the block forcing are computed in a vector loop, which a square root that
+# may set errno keeps scalar (nothing in lbmix reads errno; the values are the same).
+set_source_files_properties(src/block_forcing.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -16,6 +16,10 @@ inline int wrap(int i, int n) {
 }
 
 // Per marker and axis, the block-local node of each of the W stencil entries and its weight.
+// The first node and the weights of the unbounded lattice are computed for all markers in one
+// vector loop (KernelTraits::weights, the values axis_stencil starts from, with the same
+// operations in each lane); axis_stencil itself is taken only where a wall drops a node, the one
+// case in which it changes them (a periodic axis only wraps the nodes, done below).
 template <Kernel K>
 void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic, double inv_h,
                     const GridBlock& b, const MarkerSet& m, std::size_t first, std::size_t last,
@@ -24,21 +28,63 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
   const std::size_t count = last - first;
   s.w.resize(count * 3 * W);
   s.first.resize(count * 3 * W);
+  if constexpr (KernelTraits<K>::vector_weights) {
+    s.lo.resize(count * 3);
+    s.wv.resize(count * 3 * W);
+    for (int a = 0; a < 3; ++a) {
+      const double* x = m.position[a].data() + first;
+      int* lo = s.lo.data() + std::size_t(a) * count;
+      double* wv = s.wv.data() + std::size_t(a) * W * count; // weight k of marker l at k count + l
+      // Vectorised by the compiler (an `omp simd` would keep wl in memory, one copy per lane); the
+      // floor as a truncation corrected downwards, as std::floor for |v| < 2^31 (std::floor itself
+      // does not vectorise without -fno-trapping-math), and the square root without errno
+      // (-fno-math-errno for this file).
+      for (std::size_t l = 0; l < count; ++l) {
+        const double sl = x[l] * inv_h;
+        const double v = sl - KernelTraits<K>::half_width;
+        int fl = static_cast<int>(v);
+        fl -= double(fl) > v ? 1 : 0;
+        const int lo_l = fl + 1;
+        double wl[W];
+        KernelTraits<K>::weights(sl, lo_l, wl);
+        lo[l] = lo_l;
+#pragma GCC unroll 4
+        for (int k = 0; k < W; ++k)
+          wv[std::size_t(k) * count + l] = wl[k];
+      }
+    }
+  }
   for (std::size_t l = 0; l < count; ++l)
     for (int a = 0; a < 3; ++a) {
-      const AxisStencil st = axis_stencil<K>(m.position[a][first + l] * inv_h, grid_n[a], periodic[a]);
+      double* wa = &s.w[(l * 3 + std::size_t(a)) * W];
+      int lo;
+      if constexpr (KernelTraits<K>::vector_weights) {
+        lo = s.lo[std::size_t(a) * count + l];
+        for (int k = 0; k < W; ++k)
+          wa[k] = s.wv[(std::size_t(a) * W + std::size_t(k)) * count + l];
+        if (!periodic[a] && (lo < 0 || lo + W > grid_n[a])) {
+          const AxisStencil st = axis_stencil<K>(m.position[a][first + l] * inv_h, grid_n[a], periodic[a]);
+          lo = st.lo;
+          for (int k = 0; k < W; ++k)
+            wa[k] = st.w[k];
+        }
+      } else {
+        const AxisStencil st = axis_stencil<K>(m.position[a][first + l] * inv_h, grid_n[a], periodic[a]);
+        lo = st.lo;
+        for (int k = 0; k < W; ++k)
+          wa[k] = st.w[k];
+      }
       const bool full = periodic[a] && b.n[a] == grid_n[a];
       for (int k = 0; k < W; ++k) {
-        int li = st.lo + k - b.lo[a];
+        int li = lo + k - b.lo[a];
         if (full)
-          li = wrap(st.lo + k, grid_n[a]) - b.lo[a];
+          li = wrap(lo + k, grid_n[a]) - b.lo[a];
         else if (li < 0 || li >= b.n[a]) {
-          if (st.w[k] != 0.0)
+          if (wa[k] != 0.0)
             throw std::invalid_argument("block_direct_forcing: a marker's stencil leaves its block");
           li = std::clamp(li, 0, b.n[a] - 1); // a dropped node beyond a wall: weight 0
         }
         s.first[(l * 3 + std::size_t(a)) * W + std::size_t(k)] = li;
-        s.w[(l * 3 + std::size_t(a)) * W + std::size_t(k)] = st.w[k];
       }
     }
 }

@@ -54,6 +54,8 @@ struct KernelTraits;
 
 template <>
 struct KernelTraits<Kernel::Linear2> {
+  // weights() in a vector loop gives the scalar values: +-*/ and square roots only (no sine).
+  static constexpr bool vector_weights = true;
   static constexpr double half_width = 1.0;
   static constexpr int width = 2;
   static double phi(double r) { return r < 1.0 ? 1.0 - r : 0.0; }
@@ -67,6 +69,8 @@ struct KernelTraits<Kernel::Linear2> {
 
 template <>
 struct KernelTraits<Kernel::Roma3> {
+  // weights() in a vector loop gives the scalar values: +-*/ and square roots only (no sine).
+  static constexpr bool vector_weights = true;
   static constexpr double half_width = 1.5;
   static constexpr int width = 3;
   static double phi(double r) {
@@ -91,6 +95,8 @@ struct KernelTraits<Kernel::Roma3> {
 
 template <>
 struct KernelTraits<Kernel::Peskin4> {
+  // weights() in a vector loop gives the scalar values: +-*/ and square roots only (no sine).
+  static constexpr bool vector_weights = true;
   static constexpr double half_width = 2.0;
   static constexpr int width = 4;
   static double phi(double r) {
@@ -114,6 +120,8 @@ struct KernelTraits<Kernel::Peskin4> {
 
 template <>
 struct KernelTraits<Kernel::Cosine4> {
+  // weights() stays scalar: a vectorised sine and cosine need not round as the scalar ones.
+  static constexpr bool vector_weights = false;
   static constexpr double half_width = 2.0;
   static constexpr int width = 4;
   static double phi(double r) {
