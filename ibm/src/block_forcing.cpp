@@ -183,15 +183,17 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     }
   };
 
-  // A row of W nodes is 4 W consecutive doubles of the interleaved block: per row one weight
-  // w_z w_y times the W x weights, each repeated over the node's 4 lanes (xw).
-  constexpr int RW = 4 * W;
-  auto row_x_weights = [&](std::size_t l, double(&xw)[RW]) {
-    const double* wl = &s.w3[l * (W2 + W)];
-    for (int kx = 0; kx < W; ++kx)
-      for (int a = 0; a < 4; ++a)
-        xw[4 * kx + a] = wl[W2 + kx];
+  // The rows' nodes as 4-wide vectors (x, y, z, 0), one load or store per node at the node's own
+  // 32-byte boundary: a node another marker just wrote is then read back whole from the store
+  // buffer (a wider access across two nodes would wait for the write to reach the cache). Per row
+  // the weight w_z w_y, per node its product with w_x: the same products and sums as per lane.
+  using V4 = double __attribute__((vector_size(32)));
+  auto load4 = [](const double* p) {
+    V4 v;
+    __builtin_memcpy(&v, p, sizeof v);
+    return v;
   };
+  auto store4 = [](double* p, V4 v) { __builtin_memcpy(p, &v, sizeof v); };
   // base[node] += w gv over the stencil of marker l: per node the product w = (w_z w_y) w_x and one
   // multiply-add per component, as the general path.
   auto spread4 = [&](double* base, std::size_t l, const double(&gv)[4]) {
@@ -204,21 +206,20 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
       });
       return;
     }
-    double xw[RW], gg[RW];
-    row_x_weights(l, xw);
-    for (int j = 0; j < RW; ++j)
-      gg[j] = gv[j % 4];
+    const V4 g = {gv[0], gv[1], gv[2], gv[3]};
     const double* wl = &s.w3[l * (W2 + W)];
     const std::uint32_t* il = &s.i3[l * W2];
     for (int r = 0; r < W2; ++r) {
       double* p = base + 4 * std::size_t(il[r]);
       const double wr = wl[r];
-#pragma omp simd
-      for (int j = 0; j < RW; ++j)
-        p[j] += (wr * xw[j]) * gg[j];
+#pragma GCC unroll 4
+      for (int kx = 0; kx < W; ++kx) {
+        const double wk = wr * wl[W2 + kx];
+        store4(p + 4 * kx, load4(p + 4 * kx) + wk * g);
+      }
     }
   };
-  // acc = sum w u over the stencil of marker l: the rows' nodes in separate lanes, added at the end.
+  // acc = sum w u over the stencil of marker l: per x node of the rows its own sum, added at the end.
   auto interpolate4 = [&](std::size_t l, double(&acc)[4]) {
     if (!rows) {
       for_stencil(l, [&](std::uint32_t i, double wk) {
@@ -229,22 +230,23 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
       });
       return;
     }
-    double xw[RW], sum[RW];
-    row_x_weights(l, xw);
-    for (int j = 0; j < RW; ++j)
-      sum[j] = 0.0;
+    V4 sum[W];
+    for (int kx = 0; kx < W; ++kx)
+      sum[kx] = V4{0.0, 0.0, 0.0, 0.0};
     const double* wl = &s.w3[l * (W2 + W)];
     const std::uint32_t* il = &s.i3[l * W2];
     for (int r = 0; r < W2; ++r) {
       const double* p = u4 + 4 * std::size_t(il[r]);
       const double wr = wl[r];
-#pragma omp simd
-      for (int j = 0; j < RW; ++j)
-        sum[j] += (wr * xw[j]) * p[j];
+#pragma GCC unroll 4
+      for (int kx = 0; kx < W; ++kx) {
+        const double wk = wr * wl[W2 + kx];
+        sum[kx] += wk * load4(p + 4 * kx);
+      }
     }
     for (int kx = 0; kx < W; ++kx)
       for (int a = 0; a < 4; ++a)
-        acc[a] += sum[4 * kx + a];
+        acc[a] += sum[kx][a];
   };
 
   // The markers' summed forces into the force density, f += S F (marker l's share).
@@ -333,8 +335,12 @@ void for_block(const GridView<Real>& g, const GridBlock& b, Fn&& fn) {
 void GridBlock::reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_) {
   lo = lo_;
   n = n_;
-  u.resize(4 * size());
-  f.resize(4 * size());
+  // Grown only: a resize down and up again would clear the regrown part each time (the gather
+  // writes every node of the box anyway).
+  if (u.size() < 4 * size()) {
+    u.resize(4 * size());
+    f.resize(4 * size());
+  }
 }
 
 template <class Real>

@@ -21,6 +21,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace lbmix::ibm {
@@ -33,6 +34,21 @@ struct BlockRun {
   std::uint32_t count = 0;
 };
 
+// Allocates on 64-byte boundaries: a block's nodes (32 bytes each) then never straddle cache lines.
+template <class T>
+struct LineAlignedAllocator {
+  using value_type = T;
+  LineAlignedAllocator() = default;
+  template <class U>
+  LineAlignedAllocator(const LineAlignedAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{64})); }
+  void deallocate(T* p, std::size_t) { ::operator delete (p, std::align_val_t{64}); }
+  template <class U>
+  bool operator==(const LineAlignedAllocator<U>&) const {
+    return true;
+  }
+};
+
 // A dense box of nodes lo .. lo + n - 1 per axis (lo unwrapped: on a periodic axis the box may cross
 // the faces, or span the whole axis; on a wall axis it lies in [0, grid n)), with copies of the
 // velocity and force density there; x fastest, the three components of a node interleaved with a
@@ -40,9 +56,10 @@ struct BlockRun {
 struct GridBlock {
   std::array<int, 3> lo{0, 0, 0};
   std::array<int, 3> n{0, 0, 0};
-  std::vector<double> u, f;
+  std::vector<double, LineAlignedAllocator<double>> u, f;
   std::size_t size() const { return std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]); }
-  // Sets lo and n and sizes the arrays (no allocation once large enough).
+  // Sets lo and n and sizes the arrays to at least 4 size() (never shrinks them: no allocation and
+  // no clearing once large enough).
   void reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_);
   // Copies the grid's velocity and force in the box into the block, and back (wrapping periodic
   // axes). Pre: the box within the grid on wall axes.
