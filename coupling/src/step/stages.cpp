@@ -339,6 +339,9 @@ private:
     fill_ = cell_begin_;
     for (std::size_t i = 0; i < ns; ++i) // ascending i: the spheres of a cell in index order
       cell_spheres_[fill_[cell_of_[i]]++] = i;
+    cell_markers_.assign(cells, 0);
+    for (std::size_t i = 0; i < ns; ++i)
+      cell_markers_[cell_of_[i]] += s.bodies.marker_count(s.sphere_body[i]);
     colour_begin_.assign(9, 0);
     colour_cells_.clear();
     for (int colour = 0; colour < 8; ++colour) {
@@ -351,6 +354,12 @@ private:
         if (int(x % 2 + 2 * (y % 2) + 4 * (z % 2)) == colour)
           colour_cells_.push_back(c);
       }
+      // The cells of a colour with the most markers first, so that the threads taking them one by
+      // one finish together (the largest last would leave the others waiting at the colour's
+      // barrier). Cells of a colour share no node: the order is speed only.
+      const auto c0 = colour_cells_.begin() + std::ptrdiff_t(colour_begin_[std::size_t(colour)]);
+      std::stable_sort(c0, colour_cells_.end(),
+                       [&](std::size_t a, std::size_t b) { return cell_markers_[a] > cell_markers_[b]; });
     }
     colour_begin_[8] = colour_cells_.size();
   }
@@ -364,7 +373,8 @@ private:
   std::vector<Work> work_;
   std::vector<std::array<double, 2>> sphere_error_;
   std::vector<int> sphere_iterations_;
-  std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, colour_begin_;
+  std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, colour_begin_,
+      cell_markers_;
   StageInfo info_{"ib_forcing", "ibm",
                   "u* in the coming supports, body poses and velocities, last step's supports",
                   "force density (body force + IB force in the supports), velocity in the supports, marker "
