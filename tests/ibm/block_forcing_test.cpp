@@ -1,7 +1,8 @@
 // Multi-direct forcing of one body on a dense block (block_forcing.hpp) against the global
 // direct_forcing on the whole grid: the same algorithm, so the same result up to the order in which
 // the spreading adds up contributions at a node (round-off): a sphere that crosses periodic faces,
-// one against a wall, and one in a box so small that its block spans a whole periodic axis.
+// one against a wall, and one in a box so small that its block spans a whole periodic axis; and the
+// block's stencil weights against axis_stencil's.
 #include "ibm/block_forcing.hpp"
 #include "ibm/rigid_bodies.hpp"
 #include "ibm/sphere_surface.hpp"
@@ -107,6 +108,54 @@ TEST(BlockForcing, EqualsTheGlobalForcingAtXWallsAndInACorner) {
 
 TEST(BlockForcing, EqualsTheGlobalForcingWhenTheBlockSpansAPeriodicAxis) {
   compare({{14, 30, 30}, {true, true, true}, {3.1, 14.2, 15.5}, 4.5}, Kernel::Roma3);
+}
+
+// The block's stencil weights (computed for all markers in one vector loop, axis_stencil only where
+// a wall drops a node) are axis_stencil's to the bit: markers across the periodic faces (negative
+// unwrapped coordinates, where the floor must round down), against walls, and inside.
+TEST(BlockForcing, StencilWeightsAreThoseOfAxisStencilToTheBit) {
+  const std::array<int, 3> n{30, 28, 26};
+  const std::array<bool, 3> periodic{true, true, false};
+  for (Kernel k : {Kernel::Roma3, Kernel::Peskin4, Kernel::Linear2, Kernel::Cosine4}) {
+    RigidBodies bodies;
+    const auto t = bodies.add_template(sphere_markers(5.0, 0.7));
+    bodies.add_body(t, {1.3, 26.9, 6.1});   // across two periodic faces, 0.1 above the floor plane
+    bodies.add_body(t, {15.0, 14.0, 19.4}); // touching the top wall's kernel reach
+    bodies.add_body(t, {-3.0, 9.5, 12.0});  // node-aligned centre, unwrapped below zero on x
+    MarkerSet m;
+    pose_markers(bodies, m);
+    Grid<double> g(n, periodic, 1.0);
+    ForcingConfig cfg;
+    cfg.max_iterations = 0;
+    cfg.measure_final_error = false;
+    const int w = kernel_width(k);
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      std::array<int, 3> lo{}, len{};
+      for (int a = 0; a < 3; ++a) {
+        int l = int(std::floor(bodies.centre[a][b] - 5.0 - kernel_half_width(k) - 1.0)),
+            h = int(std::ceil(bodies.centre[a][b] + 5.0 + kernel_half_width(k) + 1.0));
+        if (!periodic[a]) {
+          l = std::max(l, 0);
+          h = std::min(h, n[a] - 1);
+        }
+        lo[a] = l;
+        len[a] = h - l + 1;
+      }
+      GridBlock block;
+      block.reshape(lo, len);
+      block.gather(g.view());
+      BlockForcingScratch s;
+      const std::size_t m0 = bodies.marker_begin[b], m1 = m0 + bodies.marker_count(b);
+      block_direct_forcing(n, periodic, 1.0, k, block, m, m0, m1, cfg, s);
+      for (std::size_t l = m0; l < m1; ++l)
+        for (int a = 0; a < 3; ++a) {
+          const AxisStencil st = make_axis_stencil(k, m.position[a][l], n[a], periodic[a]);
+          for (int q = 0; q < w; ++q)
+            ASSERT_EQ(s.w[((l - m0) * 3 + std::size_t(a)) * std::size_t(w) + std::size_t(q)], st.w[q])
+                << kernel_name(k) << " body " << b << " marker " << l << " axis " << a << " entry " << q;
+        }
+    }
+  }
 }
 
 TEST(BlockForcing, RefusesAStencilOutsideItsBlock) {
