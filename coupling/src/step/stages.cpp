@@ -154,15 +154,30 @@ void adopt_supports(SystemState& s) {
   double* fx = lat.force(0);
   double* fy = lat.force(1);
   double* fz = lat.force(2);
-  for (const auto& r : sup.runs)
-    for (std::uint32_t k = 0; k < r.count; ++k) {
-      fx[r.cell + k] = bf[0];
-      fy[r.cell + k] = bf[1];
-      fz[r.cell + k] = bf[2];
+  // The threads split the lattice into slabs of planes and each resets the cells in its own slab
+  // (a run lies within one row, and the runs of different bodies may share cells: a cell is
+  // always written by the thread that owns its plane, so no two threads write one cell).
+  const auto n = lat.size();
+  const std::size_t plane = std::size_t(n[0]) * std::size_t(n[1]), planes = std::size_t(n[2]);
+  const bool parallel = sup.runs.size() + sup.body_cells.size() > 4096;
+#pragma omp parallel if (parallel)
+  {
+    const std::size_t t = std::size_t(omp_get_thread_num()), threads = std::size_t(omp_get_num_threads());
+    const std::size_t c0 = planes * t / threads * plane, c1 = planes * (t + 1) / threads * plane;
+    for (const auto& r : sup.runs) {
+      if (r.cell < c0 || r.cell >= c1)
+        continue;
+      for (std::uint32_t k = 0; k < r.count; ++k) {
+        fx[r.cell + k] = bf[0];
+        fy[r.cell + k] = bf[1];
+        fz[r.cell + k] = bf[2];
+      }
     }
-  for (const auto idx : sup.body_cells)
-    for (int a = 0; a < 3; ++a)
-      lat.force(a)[idx] = bf[a];
+    for (const auto idx : sup.body_cells)
+      if (idx >= c0 && idx < c1)
+        for (int a = 0; a < 3; ++a)
+          lat.force(a)[idx] = bf[a];
+  }
   std::swap(static_cast<IbSupportCells&>(sup), sup.next);
   sup.next_marked = false;
 }
