@@ -57,18 +57,15 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
   for (std::size_t l = 0; l < count; ++l)
     for (int a = 0; a < 3; ++a) {
       double* wa = &s.w[(l * 3 + std::size_t(a)) * W];
-      int lo;
+      int lo = 0;
+      bool done = false; // the vector loop's values are axis_stencil's here
       if constexpr (KernelTraits<K>::vector_weights) {
         lo = s.lo[std::size_t(a) * count + l];
+        done = periodic[a] || (lo >= 0 && lo + W <= grid_n[a]);
         for (int k = 0; k < W; ++k)
           wa[k] = s.wv[(std::size_t(a) * W + std::size_t(k)) * count + l];
-        if (!periodic[a] && (lo < 0 || lo + W > grid_n[a])) {
-          const AxisStencil st = axis_stencil<K>(m.position[a][first + l] * inv_h, grid_n[a], periodic[a]);
-          lo = st.lo;
-          for (int k = 0; k < W; ++k)
-            wa[k] = st.w[k];
-        }
-      } else {
+      }
+      if (!done) {
         const AxisStencil st = axis_stencil<K>(m.position[a][first + l] * inv_h, grid_n[a], periodic[a]);
         lo = st.lo;
         for (int k = 0; k < W; ++k)

@@ -64,18 +64,25 @@ LBMIX_KERNEL_INLINE Real cdot(int i, Real x, Real y, Real z) {
 }
 
 // The density and momentum sums rho = sum f_i, j = sum c_i f_i over the 19 populations in index
-// order, without the multiplications by zero (add_scaled).
-template <class Real>
-LBMIX_KERNEL_INLINE void moment_sums(const Real (&f)[Q], Real& rho, Real& jx, Real& jy, Real& jz) {
+// order, without the multiplications by zero (add_scaled); population i is f(i), so that a caller
+// can read the populations where they lie (a temporary array of them keeps a vector loop scalar).
+template <class Real, class Get>
+LBMIX_KERNEL_INLINE void moment_sums_of(Get&& f, Real& rho, Real& jx, Real& jy, Real& jz) {
   rho = 0;
   jx = jy = jz = 0;
 #pragma GCC unroll 19
   for (int i = 0; i < Q; ++i) {
-    rho += f[i];
-    add_scaled(d3q19::c[i][0], jx, f[i]);
-    add_scaled(d3q19::c[i][1], jy, f[i]);
-    add_scaled(d3q19::c[i][2], jz, f[i]);
+    const Real p = f(i);
+    rho += p;
+    add_scaled(d3q19::c[i][0], jx, p);
+    add_scaled(d3q19::c[i][1], jy, p);
+    add_scaled(d3q19::c[i][2], jz, p);
   }
+}
+template <class Real>
+LBMIX_KERNEL_INLINE void moment_sums(const Real (&f)[Q], Real& rho, Real& jx, Real& jy, Real& jz) {
+  moment_sums_of<Real>(
+      [&](int i) __attribute__((always_inline)) { return f[i]; }, rho, jx, jy, jz);
 }
 
 // Zeroth and first moments with the half-force shift.

@@ -597,17 +597,10 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     const std::size_t end = idx + len;
 #pragma omp simd
     for (std::size_t c = idx; c < end; ++c) {
-      // detail::moment_sums written out over the populations in place (through a temporary array
-      // of the 19 values the loop did not vectorise).
-      Real r = 0, jx = 0, jy = 0, jz = 0;
-#pragma GCC unroll 19
-      for (int i = 0; i < Q; ++i) {
-        const Real p = fd[std::ptrdiff_t(c) + slot[i]];
-        r += p;
-        detail::add_scaled(d3q19::c[i][0], jx, p);
-        detail::add_scaled(d3q19::c[i][1], jy, p);
-        detail::add_scaled(d3q19::c[i][2], jz, p);
-      }
+      Real r, jx, jy, jz;
+      detail::moment_sums_of<Real>(
+          [&](int i) __attribute__((always_inline)) { return fd[std::ptrdiff_t(c) + slot[i]]; }, r, jx, jy,
+          jz);
       Real fx = Real(0), fy = Real(0), fz = Real(0);
       if (ConstF) {
         fx = cf[0];

@@ -22,6 +22,27 @@ struct Setup {
   double radius;
 };
 
+// The support box of a sphere: the sphere, the kernel's half width and one node (as the coupling
+// marks it), clamped to walls, the whole axis where it would wrap onto itself.
+void support_block(const std::array<int, 3>& n, const std::array<bool, 3>& periodic, const Vec3& centre,
+                   double radius, Kernel k, GridBlock& block) {
+  const double reach = kernel_half_width(k) + 1.0;
+  std::array<int, 3> lo{}, len{};
+  for (int a = 0; a < 3; ++a) {
+    int l = int(std::floor(centre[a] - radius - reach)), h = int(std::ceil(centre[a] + radius + reach));
+    if (!periodic[a]) {
+      l = std::max(l, 0);
+      h = std::min(h, n[a] - 1);
+    } else if (h - l + 1 > n[a]) {
+      l = 0;
+      h = n[a] - 1;
+    }
+    lo[a] = l;
+    len[a] = h - l + 1;
+  }
+  block.reshape(lo, len);
+}
+
 void compare(const Setup& su, Kernel k) {
   Grid<double> global(su.n, su.periodic, 1.0), blocked(su.n, su.periodic, 1.0);
   // A non-uniform starting field (and force), the same in both grids.
@@ -44,24 +65,8 @@ void compare(const Setup& su, Kernel k) {
   cfg.max_iterations = 3;
   const auto rg = direct_forcing(global.view(), plan, mg, cfg);
 
-  // The support box: the sphere, the kernel's half width and one node (as the coupling marks it).
-  const double reach = kernel_half_width(k) + 1.0;
-  std::array<int, 3> lo{}, len{};
-  for (int a = 0; a < 3; ++a) {
-    int l = int(std::floor(su.centre[a] - su.radius - reach)),
-        h = int(std::ceil(su.centre[a] + su.radius + reach));
-    if (!su.periodic[a]) {
-      l = std::max(l, 0);
-      h = std::min(h, su.n[a] - 1);
-    } else if (h - l + 1 > su.n[a]) {
-      l = 0;
-      h = su.n[a] - 1;
-    }
-    lo[a] = l;
-    len[a] = h - l + 1;
-  }
   GridBlock block;
-  block.reshape(lo, len);
+  support_block(su.n, su.periodic, su.centre, su.radius, k, block);
   block.gather(blocked.view());
   BlockForcingScratch scratch;
   const auto rb = block_direct_forcing(su.n, su.periodic, 1.0, k, block, mb, 0, mb.size(), cfg, scratch);
@@ -130,19 +135,9 @@ TEST(BlockForcing, StencilWeightsAreThoseOfAxisStencilToTheBit) {
     cfg.measure_final_error = false;
     const int w = kernel_width(k);
     for (std::size_t b = 0; b < bodies.size(); ++b) {
-      std::array<int, 3> lo{}, len{};
-      for (int a = 0; a < 3; ++a) {
-        int l = int(std::floor(bodies.centre[a][b] - 5.0 - kernel_half_width(k) - 1.0)),
-            h = int(std::ceil(bodies.centre[a][b] + 5.0 + kernel_half_width(k) + 1.0));
-        if (!periodic[a]) {
-          l = std::max(l, 0);
-          h = std::min(h, n[a] - 1);
-        }
-        lo[a] = l;
-        len[a] = h - l + 1;
-      }
       GridBlock block;
-      block.reshape(lo, len);
+      support_block(n, periodic, {bodies.centre[0][b], bodies.centre[1][b], bodies.centre[2][b]}, 5.0, k,
+                    block);
       block.gather(g.view());
       BlockForcingScratch s;
       const std::size_t m0 = bodies.marker_begin[b], m1 = m0 + bodies.marker_count(b);

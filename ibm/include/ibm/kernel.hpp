@@ -48,13 +48,13 @@ Kernel parse_kernel(std::string_view name);
 // Compile-time properties of each kernel: support half-width in units of h, number of nodes per
 // axis in a stencil (ceil of the support width), φ, and `weights`, the `width` values φ(|lo + k - s|)
 // written out with the shared square root (or sine and cosine) taken once; tests check that they
-// equal φ.
+// equal φ. `vector_weights`: weights() evaluated in a vector loop gives the scalar values bit for
+// bit (only +, -, *, / and square roots, which vector units round as scalar ones do).
 template <Kernel K>
 struct KernelTraits;
 
 template <>
 struct KernelTraits<Kernel::Linear2> {
-  // weights() in a vector loop gives the scalar values: +-*/ and square roots only (no sine).
   static constexpr bool vector_weights = true;
   static constexpr double half_width = 1.0;
   static constexpr int width = 2;
@@ -69,7 +69,6 @@ struct KernelTraits<Kernel::Linear2> {
 
 template <>
 struct KernelTraits<Kernel::Roma3> {
-  // weights() in a vector loop gives the scalar values: +-*/ and square roots only (no sine).
   static constexpr bool vector_weights = true;
   static constexpr double half_width = 1.5;
   static constexpr int width = 3;
@@ -95,7 +94,6 @@ struct KernelTraits<Kernel::Roma3> {
 
 template <>
 struct KernelTraits<Kernel::Peskin4> {
-  // weights() in a vector loop gives the scalar values: +-*/ and square roots only (no sine).
   static constexpr bool vector_weights = true;
   static constexpr double half_width = 2.0;
   static constexpr int width = 4;
