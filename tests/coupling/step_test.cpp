@@ -1,6 +1,6 @@
 // The system state and the staged step (step/): the stage order and listing, body kinematics from
-// time, the internal-fluid momentum of a sphere whose support spans a whole periodic axis, and the
-// memory estimate's refusal.
+// time, the internal-fluid momentum of a sphere whose support spans a whole periodic axis, the
+// forcing without the fluid stage before it, and the memory estimate's refusal.
 #include "coupling/errors.hpp"
 #include "coupling/step/stages.hpp"
 
@@ -85,6 +85,66 @@ TEST(BodyLoads, InternalMomentumUsesTheMinimumImageWhenTheSupportSpansThePeriod)
   const double volume = 4.0 / 3.0 * std::numbers::pi * (64.0 + 1.0);
   EXPECT_NEAR(state.internal_p[0][0] / (U * volume), 1.0, 0.003); // the grid sum of phi, to O(dx^2 / a^2)
   EXPECT_NEAR(state.internal_p[0][1], 0.0, 1e-3 * U * volume);
+}
+
+// The fluid step without the u* sampling: the forcing stage then plans and samples itself.
+class PlainFluidStage final : public Stage {
+public:
+  const StageInfo& info() const override { return info_; }
+  void run(SystemState& s, StepReport&) override { s.fluid->step(); }
+
+private:
+  StageInfo info_{"fluid", "fluid", "populations", "populations"};
+};
+
+TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
+  // The coupled step plans the supports and samples u* inside the fluid step; a stage list without
+  // the fluid stage leaves the forcing to plan, reset and sample itself: the same values, to the bit
+  // (stages.hpp). Two spheres whose supports overlap, one of them inside the stencils of a rotating
+  // paddle (forced before the spheres, by the global forcing onto the grid), in a body force.
+  auto c = periodic(24, 0.8);
+  c.body_force = {2e-6, -1e-6, 3e-6};
+  std::vector<SphereInit> spheres(2);
+  spheres[0].position = {15.2, 12.3, 11.8};
+  spheres[1].position = {15.6, 12.1, 18.4}; // 6.6 apart: supports of radius a + 1.5 sqrt(3) = 5.6 overlap
+  for (auto& sp : spheres) {
+    sp.radius = sp.input_radius = 3.0;
+    sp.density = 1.5;
+  }
+  BodyInit paddle;
+  paddle.name = "paddle";
+  for (int k = -4; k <= 4; ++k)
+    paddle.markers.add({0.0, 0.5 * k, 0.0}, 0.5); // x = 12 at t = 0: 3.2 from the first sphere's centre
+  paddle.kinematics = BodyKinematics::Rotating;
+  paddle.centre = {12.0, 12.0, 12.0};
+  paddle.angular_velocity = {0.0, 0.0, 0.004};
+  auto a = make_state(c, spheres, {paddle});
+  auto b = make_state(c, spheres, {paddle});
+  auto step_a = make_coupled_step(a);
+  TimeStep step_b;
+  step_b.add(std::make_unique<PlainFluidStage>());
+  step_b.add(make_ib_forcing_stage());
+  step_b.add(make_body_loads_stage());
+  step_b.add(make_particle_stage(b));
+  step_b.add(make_body_kinematics_stage());
+  for (int k = 0; k < 6; ++k) {
+    step_a.advance(a);
+    step_b.advance(b);
+    for (int ax = 0; ax < 3; ++ax)
+      for (std::size_t i = 0; i < a.fluid->cells(); ++i) {
+        ASSERT_EQ(a.fluid->force(ax)[i], b.fluid->force(ax)[i])
+            << "force " << ax << " cell " << i << " step " << k;
+        if (a.supports.mask[i]) {
+          ASSERT_EQ(a.fluid->velocity(ax)[i], b.fluid->velocity(ax)[i]) << "velocity " << ax << " cell " << i;
+        }
+      }
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_EQ(a.spheres.position[i], b.spheres.position[i]);
+      EXPECT_EQ(a.spheres.velocity[i], b.spheres.velocity[i]);
+    }
+  }
+  EXPECT_NE(a.loads.torque[2][2], 0.0); // the paddle stirs
+  EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
 
 TEST(MakeState, RefusesWhatDoesNotFitTheMemoryNamingTheEstimate) {
