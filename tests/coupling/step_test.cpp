@@ -1,6 +1,7 @@
 // The system state and the staged step (step/): the stage order and listing, body kinematics from
 // time, the internal-fluid momentum of a sphere whose support spans a whole periodic axis, the
-// forcing without the fluid stage before it, and the memory estimate's refusal.
+// forcing without the fluid stage before it, the same bits for any thread count with overlapping
+// supports, and the memory estimate's refusal.
 #include "coupling/errors.hpp"
 #include "coupling/step/stages.hpp"
 
@@ -9,7 +10,9 @@
 #include <cmath>
 #include <gtest/gtest.h>
 #include <numbers>
+#include <omp.h>
 #include <sstream>
+#include <vector>
 
 namespace lbmix::coupling {
 namespace {
@@ -144,6 +147,72 @@ TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
     }
   }
   EXPECT_NE(a.loads.torque[2][2], 0.0); // the paddle stirs
+  EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
+}
+
+TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
+  // 60 spheres of a = 3 at random in a periodic 48^3 box (4 colour cells per axis): many pairs
+  // closer than the two support radii (2 x 5.6), in neighbouring cells, so that spheres wait for
+  // the overlapping ones before them in the forcing's order. 1, 2 and 3 threads: the same force
+  // field, velocity in the supports and sphere motion, to the bit.
+  auto c = periodic(48, 0.8);
+  c.gravity = {0.0, 0.0, -2e-5};
+  std::vector<SphereInit> spheres;
+  std::uint64_t seed = 12345;
+  auto uniform = [&] { // a fixed LCG: the same spheres on every platform
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return double(seed >> 11) * 0x1.0p-53;
+  };
+  while (spheres.size() < 60) {
+    SphereInit sp;
+    sp.position = {48.0 * uniform(), 48.0 * uniform(), 48.0 * uniform()};
+    sp.radius = sp.input_radius = 3.0;
+    sp.density = 2.0;
+    bool free = true;
+    for (const auto& o : spheres) {
+      Eigen::Vector3d d = sp.position - o.position;
+      for (int a = 0; a < 3; ++a)
+        d[a] -= 48.0 * std::round(d[a] / 48.0);
+      free = free && d.norm() > 7.0;
+    }
+    if (free)
+      spheres.push_back(sp);
+  }
+  int close = 0;
+  for (std::size_t i = 0; i < spheres.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j) {
+      Eigen::Vector3d d = spheres[i].position - spheres[j].position;
+      for (int a = 0; a < 3; ++a)
+        d[a] -= 48.0 * std::round(d[a] / 48.0);
+      close += d.norm() < 2 * (3.0 + 1.5 * std::sqrt(3.0));
+    }
+  ASSERT_GT(close, 20);
+  const int before = omp_get_max_threads();
+  std::vector<SystemState> states;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    states.push_back(make_state(c, spheres));
+    auto step = make_coupled_step(states.back());
+    for (int k = 0; k < 8; ++k)
+      step.advance(states.back());
+  }
+  omp_set_num_threads(before);
+  const auto& a = states[0];
+  for (std::size_t t = 1; t < states.size(); ++t) {
+    const auto& b = states[t];
+    for (int ax = 0; ax < 3; ++ax)
+      for (std::size_t i = 0; i < a.fluid->cells(); ++i) {
+        ASSERT_EQ(a.fluid->force(ax)[i], b.fluid->force(ax)[i])
+            << "force " << ax << " cell " << i << " run " << t;
+        if (a.supports.mask[i]) {
+          ASSERT_EQ(a.fluid->velocity(ax)[i], b.fluid->velocity(ax)[i]) << "velocity " << ax << " cell " << i;
+        }
+      }
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      EXPECT_EQ(a.spheres.position[i], b.spheres.position[i]) << i;
+      EXPECT_EQ(a.spheres.velocity[i], b.spheres.velocity[i]) << i;
+    }
+  }
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
 

@@ -9,6 +9,7 @@
 #include "particles/velocity_update.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fmt/format.h>
 #include <omp.h>
@@ -16,6 +17,13 @@
 namespace lbmix::coupling {
 
 namespace {
+
+// A spin-wait's pause (fewer wasted issue slots and a quicker exit on x86).
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
 
 ibm::GridView<double> grid_view(lbm::Lattice<double>& lat) {
   ibm::GridView<double> g;
@@ -247,42 +255,56 @@ public:
     }
     // The spheres, each on its own dense block (ibm/block_forcing.hpp). Spheres are grouped into
     // cells at least one support box wide; cells are coloured by the parity of their indices, so two
-    // cells of a colour are a cell apart and their spheres' boxes cannot share a node. Colours are
-    // processed in order (each sees the corrections of the earlier ones), the cells of a colour in
-    // parallel, the spheres of a cell in index order: the result is the same for any thread count.
+    // cells of a colour are a cell apart and their spheres' boxes cannot share a node. The order is
+    // colour by colour, the cells of a colour in any order (the largest first), the spheres of a
+    // cell in index order. Spheres whose supports share no node commute (they read and write
+    // disjoint cells), so instead of a barrier after each colour a sphere waits only for the
+    // spheres before it in that order, in other cells, whose supports overlap its own
+    // (sphere_dependencies): the threads take the cells one by one in that order, and the result is
+    // the same for any thread count.
     if (spheres > 0) {
       colour_cells(s);
+      sphere_dependencies(s);
       sphere_error_.assign(spheres, {0.0, 0.0});
       sphere_iterations_.assign(spheres, 0);
+      done_.assign(spheres, 0);
       const int threads = omp_get_max_threads();
       if (int(work_.size()) < threads)
         work_.resize(std::size_t(threads));
       const bool parallel = spheres >= 8 && threads > 1;
+      std::atomic<std::size_t> next_cell{0};
 #pragma omp parallel if (parallel)
       {
         auto& w = work_[std::size_t(omp_get_thread_num())];
-        for (int c = 0; c < 8; ++c) {
-          const std::ptrdiff_t c0 = std::ptrdiff_t(colour_begin_[std::size_t(c)]),
-                               c1 = std::ptrdiff_t(colour_begin_[std::size_t(c) + 1]);
-#pragma omp for schedule(dynamic, 1)
-          for (std::ptrdiff_t k = c0; k < c1; ++k) {
-            const std::size_t cell = colour_cells_[std::size_t(k)];
-            for (std::size_t j = cell_begin_[cell]; j < cell_begin_[cell + 1]; ++j) {
-              const std::size_t i = cell_spheres_[j];
-              const auto& bx = s.supports.sphere_box[i];
-              w.block.reshape({bx[0], bx[2], bx[4]},
-                              {bx[1] - bx[0] + 1, bx[3] - bx[2] + 1, bx[5] - bx[4] + 1});
-              const ibm::BlockRun* runs = s.supports.runs.data() + s.supports.run_begin[i];
-              const std::size_t n_runs = s.supports.run_begin[i + 1] - s.supports.run_begin[i];
-              w.block.gather(g, runs, n_runs);
-              const std::size_t b = s.sphere_body[i], m0 = s.bodies.marker_begin[b];
-              const auto r =
-                  ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, w.block, s.markers,
-                                            m0, m0 + s.bodies.marker_count(b), fc, w.scratch);
-              w.block.scatter(g, runs, n_runs);
-              sphere_error_[i] = {r.max_error, r.sum_sq_error};
-              sphere_iterations_[i] = r.iterations;
-            }
+        auto force_sphere = [&](std::size_t i) {
+          const auto& bx = s.supports.sphere_box[i];
+          w.block.reshape({bx[0], bx[2], bx[4]}, {bx[1] - bx[0] + 1, bx[3] - bx[2] + 1, bx[5] - bx[4] + 1});
+          const ibm::BlockRun* runs = s.supports.runs.data() + s.supports.run_begin[i];
+          const std::size_t n_runs = s.supports.run_begin[i + 1] - s.supports.run_begin[i];
+          w.block.gather(g, runs, n_runs);
+          const std::size_t b = s.sphere_body[i], m0 = s.bodies.marker_begin[b];
+          const auto r =
+              ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, w.block, s.markers, m0,
+                                        m0 + s.bodies.marker_count(b), fc, w.scratch);
+          w.block.scatter(g, runs, n_runs);
+          sphere_error_[i] = {r.max_error, r.sum_sq_error};
+          sphere_iterations_[i] = r.iterations;
+        };
+        for (;;) {
+          const std::size_t k = next_cell.fetch_add(1, std::memory_order_relaxed);
+          if (k >= colour_cells_.size())
+            break;
+          const std::size_t cell = colour_cells_[k];
+          for (std::size_t q = cell_begin_[cell]; q < cell_begin_[cell + 1]; ++q) {
+            const std::size_t i = cell_spheres_[q];
+            // The spheres it waits for lie in cells taken before its own, so they finish (by
+            // induction over the order) and the wait ends; acquire: their scatter's writes to the
+            // grid are seen here.
+            for (std::size_t d = dep_begin_[i]; d < dep_begin_[i + 1]; ++d)
+              while (std::atomic_ref<std::uint8_t>(done_[deps_[d]]).load(std::memory_order_acquire) == 0)
+                cpu_relax();
+            force_sphere(i);
+            std::atomic_ref<std::uint8_t>(done_[i]).store(1, std::memory_order_release);
           }
         }
       }
@@ -336,6 +358,7 @@ private:
         --m[a]; // an even count, so that the cells across a periodic face differ in parity
       size[a] = double(n[a]) / m[a];
     }
+    m_ = m;
     const std::size_t cells = std::size_t(m[0]) * std::size_t(m[1]) * std::size_t(m[2]);
     const std::size_t ns = s.spheres.size();
     cell_of_.resize(ns);
@@ -379,6 +402,68 @@ private:
     colour_begin_[8] = colour_cells_.size();
   }
 
+  // For each sphere i, the spheres before it in the forcing's order (IbForcingStage::run) in other
+  // cells whose support balls overlap its own: deps_[dep_begin_[i], dep_begin_[i + 1]) (those of
+  // its own cell come before it on the same thread anyway). Overlapping spheres lie in neighbouring
+  // cells (cells are a support box wide), so only the 27 cells around its own are searched. The
+  // test is on the balls' centres (minimum image on periodic axes) with a cell of margin: a
+  // dependency too many only waits, one too few would race.
+  void sphere_dependencies(const SystemState& s) {
+    const std::size_t ns = s.spheres.size();
+    pos_.resize(ns);
+    std::size_t p = 0;
+    for (const std::size_t cell : colour_cells_)
+      for (std::size_t j = cell_begin_[cell]; j < cell_begin_[cell + 1]; ++j)
+        pos_[cell_spheres_[j]] = p++;
+    dep_begin_.assign(1, 0);
+    deps_.clear();
+    const auto n = s.fluid->size();
+    const auto& balls = s.supports.sphere_ball;
+    for (std::size_t j = 0; j < ns; ++j) {
+      const std::size_t cj = cell_of_[j];
+      const int c[3] = {int(cj % std::size_t(m_[0])), int((cj / std::size_t(m_[0])) % std::size_t(m_[1])),
+                        int(cj / (std::size_t(m_[0]) * std::size_t(m_[1])))};
+      // The distinct neighbour indices per axis (fewer than three on an axis of one or two cells).
+      int near[3][3], count[3] = {0, 0, 0};
+      for (int a = 0; a < 3; ++a)
+        for (int d = -1; d <= 1; ++d) {
+          int v = c[a] + d;
+          if (v < 0 || v >= m_[a]) {
+            if (!s.box.periodic[a])
+              continue;
+            v = (v + m_[a]) % m_[a];
+          }
+          if (std::find(near[a], near[a] + count[a], v) == near[a] + count[a])
+            near[a][count[a]++] = v;
+        }
+      for (int kz = 0; kz < count[2]; ++kz)
+        for (int ky = 0; ky < count[1]; ++ky)
+          for (int kx = 0; kx < count[0]; ++kx) {
+            const std::size_t cell = std::size_t(near[0][kx]) +
+                                     std::size_t(m_[0]) * (std::size_t(near[1][ky]) +
+                                                           std::size_t(m_[1]) * std::size_t(near[2][kz]));
+            if (cell == cj)
+              continue;
+            for (std::size_t q = cell_begin_[cell]; q < cell_begin_[cell + 1]; ++q) {
+              const std::size_t i = cell_spheres_[q];
+              if (pos_[i] >= pos_[j])
+                continue;
+              double d2 = 0.0;
+              for (int a = 0; a < 3; ++a) {
+                double d = balls[i][std::size_t(a)] - balls[j][std::size_t(a)];
+                if (s.box.periodic[a])
+                  d -= n[a] * std::round(d / n[a]);
+                d2 += d * d;
+              }
+              const double reach = balls[i][3] + balls[j][3] + 1.0;
+              if (d2 <= reach * reach)
+                deps_.push_back(i);
+            }
+          }
+      dep_begin_.push_back(deps_.size());
+    }
+  }
+
   struct Work {
     ibm::GridBlock block;
     ibm::BlockForcingScratch scratch;
@@ -389,7 +474,9 @@ private:
   std::vector<std::array<double, 2>> sphere_error_;
   std::vector<int> sphere_iterations_;
   std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, colour_begin_,
-      cell_markers_;
+      cell_markers_, pos_, dep_begin_, deps_;
+  std::vector<std::uint8_t> done_; // per sphere: its forcing is done (atomic_ref while forcing)
+  std::array<int, 3> m_{1, 1, 1};  // cells per axis (colour_cells)
   StageInfo info_{"ib_forcing", "ibm",
                   "u* in the coming supports, body poses and velocities, last step's supports",
                   "force density (body force + IB force in the supports), velocity in the supports, marker "
