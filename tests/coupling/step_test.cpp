@@ -12,6 +12,7 @@
 #include <numbers>
 #include <omp.h>
 #include <sstream>
+#include <string>
 #include <vector>
 
 namespace lbmix::coupling {
@@ -90,6 +91,22 @@ TEST(BodyLoads, InternalMomentumUsesTheMinimumImageWhenTheSupportSpansThePeriod)
   EXPECT_NEAR(state.internal_p[0][1], 0.0, 1e-3 * U * volume);
 }
 
+// The force field, the velocity in the supports and the spheres' motion of two states, to the bit.
+void expect_same_state(const SystemState& a, const SystemState& b, const std::string& what) {
+  for (int ax = 0; ax < 3; ++ax)
+    for (std::size_t i = 0; i < a.fluid->cells(); ++i) {
+      ASSERT_EQ(a.fluid->force(ax)[i], b.fluid->force(ax)[i]) << what << ": force " << ax << " cell " << i;
+      if (a.supports.mask[i]) {
+        ASSERT_EQ(a.fluid->velocity(ax)[i], b.fluid->velocity(ax)[i])
+            << what << ": velocity " << ax << " cell " << i;
+      }
+    }
+  for (std::size_t i = 0; i < a.spheres.size(); ++i) {
+    EXPECT_EQ(a.spheres.position[i], b.spheres.position[i]) << what << ": sphere " << i;
+    EXPECT_EQ(a.spheres.velocity[i], b.spheres.velocity[i]) << what << ": sphere " << i;
+  }
+}
+
 // The fluid step without the u* sampling: the forcing stage then plans and samples itself.
 class PlainFluidStage final : public Stage {
 public:
@@ -133,18 +150,7 @@ TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
   for (int k = 0; k < 6; ++k) {
     step_a.advance(a);
     step_b.advance(b);
-    for (int ax = 0; ax < 3; ++ax)
-      for (std::size_t i = 0; i < a.fluid->cells(); ++i) {
-        ASSERT_EQ(a.fluid->force(ax)[i], b.fluid->force(ax)[i])
-            << "force " << ax << " cell " << i << " step " << k;
-        if (a.supports.mask[i]) {
-          ASSERT_EQ(a.fluid->velocity(ax)[i], b.fluid->velocity(ax)[i]) << "velocity " << ax << " cell " << i;
-        }
-      }
-    for (std::size_t i = 0; i < 2; ++i) {
-      EXPECT_EQ(a.spheres.position[i], b.spheres.position[i]);
-      EXPECT_EQ(a.spheres.velocity[i], b.spheres.velocity[i]);
-    }
+    expect_same_state(a, b, "step " + std::to_string(k));
   }
   EXPECT_NE(a.loads.torque[2][2], 0.0); // the paddle stirs
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
@@ -199,19 +205,7 @@ TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
   omp_set_num_threads(before);
   const auto& a = states[0];
   for (std::size_t t = 1; t < states.size(); ++t) {
-    const auto& b = states[t];
-    for (int ax = 0; ax < 3; ++ax)
-      for (std::size_t i = 0; i < a.fluid->cells(); ++i) {
-        ASSERT_EQ(a.fluid->force(ax)[i], b.fluid->force(ax)[i])
-            << "force " << ax << " cell " << i << " run " << t;
-        if (a.supports.mask[i]) {
-          ASSERT_EQ(a.fluid->velocity(ax)[i], b.fluid->velocity(ax)[i]) << "velocity " << ax << " cell " << i;
-        }
-      }
-    for (std::size_t i = 0; i < spheres.size(); ++i) {
-      EXPECT_EQ(a.spheres.position[i], b.spheres.position[i]) << i;
-      EXPECT_EQ(a.spheres.velocity[i], b.spheres.velocity[i]) << i;
-    }
+    expect_same_state(a, states[t], std::to_string(t + 1) + " threads");
   }
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
