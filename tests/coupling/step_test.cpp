@@ -157,11 +157,12 @@ TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
 }
 
 TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
-  // 60 spheres of a = 3 at random in a periodic 48^3 box (4 colour cells per axis): many pairs
-  // closer than the two support radii (2 x 5.6), in neighbouring cells, so that spheres wait for
-  // the overlapping ones before them in the forcing's order. 1, 2 and 3 threads: the same force
-  // field, velocity in the supports and sphere motion, to the bit.
-  auto c = periodic(48, 0.8);
+  // 150 spheres of a = 3 at random in a periodic 64^3 box (support boxes 12 or 13 wide: 4 colour
+  // cells per axis, 8 cells of each colour): many pairs closer than the two support radii
+  // (2 x 5.6), in neighbouring cells and across the periodic faces, so that spheres wait for the
+  // overlapping ones before them in the forcing's order. 1, 2 and 3 threads: the same force field,
+  // velocity in the supports and sphere motion, to the bit.
+  auto c = periodic(64, 0.8);
   c.gravity = {0.0, 0.0, -2e-5};
   std::vector<SphereInit> spheres;
   std::uint64_t seed = 12345;
@@ -169,16 +170,16 @@ TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
     seed = seed * 6364136223846793005ull + 1442695040888963407ull;
     return double(seed >> 11) * 0x1.0p-53;
   };
-  while (spheres.size() < 60) {
+  while (spheres.size() < 150) {
     SphereInit sp;
-    sp.position = {48.0 * uniform(), 48.0 * uniform(), 48.0 * uniform()};
+    sp.position = {64.0 * uniform(), 64.0 * uniform(), 64.0 * uniform()};
     sp.radius = sp.input_radius = 3.0;
     sp.density = 2.0;
     bool free = true;
     for (const auto& o : spheres) {
       Eigen::Vector3d d = sp.position - o.position;
       for (int a = 0; a < 3; ++a)
-        d[a] -= 48.0 * std::round(d[a] / 48.0);
+        d[a] -= 64.0 * std::round(d[a] / 64.0);
       free = free && d.norm() > 7.0;
     }
     if (free)
@@ -189,10 +190,10 @@ TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
     for (std::size_t j = 0; j < i; ++j) {
       Eigen::Vector3d d = spheres[i].position - spheres[j].position;
       for (int a = 0; a < 3; ++a)
-        d[a] -= 48.0 * std::round(d[a] / 48.0);
+        d[a] -= 64.0 * std::round(d[a] / 64.0);
       close += d.norm() < 2 * (3.0 + 1.5 * std::sqrt(3.0));
     }
-  ASSERT_GT(close, 20);
+  ASSERT_GT(close, 100);
   const int before = omp_get_max_threads();
   std::vector<SystemState> states;
   for (int threads : {1, 2, 3}) {
@@ -208,6 +209,76 @@ TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
     expect_same_state(a, states[t], std::to_string(t + 1) + " threads");
   }
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
+}
+
+TEST(BallRuns, EmitEveryCellOfTheBallInTheBoxOnceAndNoOtherAlsoWhenTheBoxSpansAPeriodicAxis) {
+  // Balls in periodic boxes with short axes (support boxes that span a whole axis, clamped to it),
+  // centres and radii from a fixed LCG. A row whose chord holds no cell centre emitted the whole
+  // row when the box spanned the x axis.
+  std::uint64_t seed = 99;
+  auto uniform = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return double(seed >> 11) * 0x1.0p-53;
+  };
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::array<int, 3> n{4 + int(20 * uniform()), 4 + int(60 * uniform()), 4 + int(20 * uniform())};
+    const std::array<bool, 3> periodic{true, uniform() < 0.7, uniform() < 0.7};
+    const double a = 1.0 + 7.0 * uniform(), reach = 2.5;
+    std::array<double, 4> ball{};
+    std::array<int, 6> box{};
+    for (int ax = 0; ax < 3; ++ax) {
+      ball[std::size_t(ax)] =
+          periodic[std::size_t(ax)] ? n[std::size_t(ax)] * uniform() : (n[std::size_t(ax)] - 1) * uniform();
+      int lo = int(std::floor(ball[std::size_t(ax)] - a - reach)),
+          hi = int(std::ceil(ball[std::size_t(ax)] + a + reach));
+      if (!periodic[std::size_t(ax)]) {
+        lo = std::max(lo, 0);
+        hi = std::min(hi, n[std::size_t(ax)] - 1);
+      } else if (hi - lo + 1 > n[std::size_t(ax)]) {
+        lo = 0;
+        hi = n[std::size_t(ax)] - 1;
+      }
+      box[std::size_t(2 * ax)] = lo;
+      box[std::size_t(2 * ax + 1)] = hi;
+    }
+    ball[3] = a + 1.5 * std::sqrt(3.0) + 1e-9;
+    std::vector<ibm::BlockRun> runs;
+    ball_runs(n, periodic, box, ball, runs);
+    const std::size_t cells = std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]);
+    std::vector<int> hit(cells, 0);
+    for (const auto& r : runs)
+      for (std::uint32_t k = 0; k < r.count; ++k)
+        ++hit[r.cell + k];
+    // The cells of the box (each once, wrapped) within the ball, by the minimum image.
+    std::vector<int> want(cells, 0);
+    auto wrap = [](int i, int m) { return (i % m + m) % m; };
+    auto image = [&](double d, int ax) {
+      return periodic[std::size_t(ax)] ? d - n[std::size_t(ax)] * std::round(d / n[std::size_t(ax)]) : d;
+    };
+    for (int z = box[4]; z <= box[5]; ++z)
+      for (int y = box[2]; y <= box[3]; ++y)
+        for (int x = box[0]; x <= box[1]; ++x) {
+          const double dx = image(x - ball[0], 0), dy = image(y - ball[1], 1), dz = image(z - ball[2], 2);
+          if (dx * dx + dy * dy + dz * dz <= ball[3] * ball[3] * (1.0 - 1e-12))
+            want[std::size_t(wrap(x, n[0])) +
+                 std::size_t(n[0]) *
+                     (std::size_t(wrap(y, n[1])) + std::size_t(n[1]) * std::size_t(wrap(z, n[2])))] = 1;
+        }
+    for (std::size_t c = 0; c < cells; ++c) {
+      ASSERT_LE(hit[c], 1) << "trial " << trial << " cell " << c << " twice";
+      const std::size_t x = c % std::size_t(n[0]), y = c / std::size_t(n[0]) % std::size_t(n[1]),
+                        z = c / (std::size_t(n[0]) * std::size_t(n[1]));
+      if (hit[c]) { // no cell outside the ball (up to the rounding of the chord's ends)
+        const double dx = image(double(x) - ball[0], 0), dy = image(double(y) - ball[1], 1),
+                     dz = image(double(z) - ball[2], 2);
+        ASSERT_LE(dx * dx + dy * dy + dz * dz, ball[3] * ball[3] * (1.0 + 1e-12))
+            << "trial " << trial << " cell " << x << " " << y << " " << z;
+      }
+      if (want[c]) {
+        ASSERT_EQ(hit[c], 1) << "trial " << trial << " cell " << x << " " << y << " " << z << " missing";
+      }
+    }
+  }
 }
 
 TEST(MakeState, RefusesWhatDoesNotFitTheMemoryNamingTheEstimate) {

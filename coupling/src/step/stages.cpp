@@ -13,13 +13,20 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <omp.h>
+#include <thread>
 
 namespace lbmix::coupling {
 
 namespace {
 
-// A spin-wait's pause (fewer wasted issue slots and a quicker exit on x86).
-inline void cpu_relax() {
+// One round of a spin-wait: a pause (fewer wasted issue slots and a quicker exit on x86), and
+// after a while the processor given up each round, so that a thread waiting for one that shares
+// its core (more threads than cores) does not hold it up.
+inline void cpu_relax(int& spins) {
+  if (++spins > 4096) {
+    std::this_thread::yield();
+    return;
+  }
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_ia32_pause();
 #endif
@@ -301,8 +308,9 @@ public:
             // induction over the order) and the wait ends; acquire: their scatter's writes to the
             // grid are seen here.
             for (std::size_t d = dep_begin_[i]; d < dep_begin_[i + 1]; ++d)
-              while (std::atomic_ref<std::uint8_t>(done_[deps_[d]]).load(std::memory_order_acquire) == 0)
-                cpu_relax();
+              for (int spins = 0;
+                   std::atomic_ref<std::uint8_t>(done_[deps_[d]]).load(std::memory_order_acquire) == 0;)
+                cpu_relax(spins);
             force_sphere(i);
             std::atomic_ref<std::uint8_t>(done_[i]).store(1, std::memory_order_release);
           }
@@ -366,7 +374,8 @@ private:
     for (std::size_t i = 0; i < ns; ++i) {
       std::array<int, 3> c{};
       for (int a = 0; a < 3; ++a)
-        c[a] = std::clamp(int(std::floor((s.spheres.position[i][a] + 0.5) / size[a])), 0, m[a] - 1);
+        c[a] = std::clamp(int(std::floor((s.supports.sphere_ball[i][std::size_t(a)] + 0.5) / size[a])), 0,
+                          m[a] - 1); // the centre the supports were planned at (sphere_dependencies)
       cell_of_[i] =
           std::size_t(c[0]) + std::size_t(m[0]) * (std::size_t(c[1]) + std::size_t(m[1]) * std::size_t(c[2]));
       ++cell_begin_[cell_of_[i] + 1];
@@ -393,8 +402,9 @@ private:
           colour_cells_.push_back(c);
       }
       // The cells of a colour with the most markers first, so that the threads taking them one by
-      // one finish together (the largest last would leave the others waiting at the colour's
-      // barrier). Cells of a colour share no node: the order is speed only.
+      // one finish a colour together (the largest last would leave the others waiting for it
+      // where the next colour's spheres overlap it). Cells of a colour share no node: the order
+      // is speed only.
       const auto c0 = colour_cells_.begin() + std::ptrdiff_t(colour_begin_[std::size_t(colour)]);
       std::stable_sort(c0, colour_cells_.end(),
                        [&](std::size_t a, std::size_t b) { return cell_markers_[a] > cell_markers_[b]; });
@@ -476,7 +486,8 @@ private:
   std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, colour_begin_,
       cell_markers_, pos_, dep_begin_, deps_;
   std::vector<std::uint8_t> done_; // per sphere: its forcing is done (atomic_ref while forcing)
-  std::array<int, 3> m_{1, 1, 1};  // cells per axis (colour_cells)
+  static_assert(std::atomic_ref<std::uint8_t>::required_alignment == 1);
+  std::array<int, 3> m_{1, 1, 1}; // cells per axis (colour_cells)
   StageInfo info_{"ib_forcing", "ibm",
                   "u* in the coming supports, body poses and velocities, last step's supports",
                   "force density (body force + IB force in the supports), velocity in the supports, marker "

@@ -131,6 +131,8 @@ void ball_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
         }
       };
       int lo = int(std::ceil(ball[0] - h)), hi = int(std::floor(ball[0] + h));
+      if (lo > hi)
+        continue; // no cell of the row lies within the ball (a chord shorter than a cell)
       if (!full[0]) {
         lo = std::max(lo, box[0]);
         hi = std::min(hi, box[1]);
