@@ -358,7 +358,7 @@ private:
     for (const auto& b : s.supports.sphere_box)
       for (int a = 0; a < 3; ++a)
         width = std::max(width, b[2 * a + 1] - b[2 * a] + 1);
-    std::array<int, 3> m{};
+    auto& m = m_;
     std::array<double, 3> size{};
     for (int a = 0; a < 3; ++a) {
       m[a] = std::max(1, n[a] / width);
@@ -366,7 +366,6 @@ private:
         --m[a]; // an even count, so that the cells across a periodic face differ in parity
       size[a] = double(n[a]) / m[a];
     }
-    m_ = m;
     const std::size_t cells = std::size_t(m[0]) * std::size_t(m[1]) * std::size_t(m[2]);
     const std::size_t ns = s.spheres.size();
     cell_of_.resize(ns);
@@ -389,10 +388,9 @@ private:
     cell_markers_.assign(cells, 0);
     for (std::size_t i = 0; i < ns; ++i)
       cell_markers_[cell_of_[i]] += s.bodies.marker_count(s.sphere_body[i]);
-    colour_begin_.assign(9, 0);
     colour_cells_.clear();
     for (int colour = 0; colour < 8; ++colour) {
-      colour_begin_[std::size_t(colour)] = colour_cells_.size();
+      const std::size_t colour_begin = colour_cells_.size();
       for (std::size_t c = 0; c < cells; ++c) {
         if (cell_begin_[c + 1] == cell_begin_[c])
           continue;
@@ -405,11 +403,9 @@ private:
       // one finish a colour together (the largest last would leave the others waiting for it
       // where the next colour's spheres overlap it). Cells of a colour share no node: the order
       // is speed only.
-      const auto c0 = colour_cells_.begin() + std::ptrdiff_t(colour_begin_[std::size_t(colour)]);
-      std::stable_sort(c0, colour_cells_.end(),
+      std::stable_sort(colour_cells_.begin() + std::ptrdiff_t(colour_begin), colour_cells_.end(),
                        [&](std::size_t a, std::size_t b) { return cell_markers_[a] > cell_markers_[b]; });
     }
-    colour_begin_[8] = colour_cells_.size();
   }
 
   // For each sphere i, the spheres before it in the forcing's order (IbForcingStage::run) in other
@@ -429,6 +425,17 @@ private:
     deps_.clear();
     const auto n = s.fluid->size();
     const auto& balls = s.supports.sphere_ball;
+    auto overlap = [&](std::size_t i, std::size_t j) {
+      double d2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        double d = balls[i][std::size_t(a)] - balls[j][std::size_t(a)];
+        if (s.box.periodic[a])
+          d -= n[a] * std::round(d / n[a]);
+        d2 += d * d;
+      }
+      const double reach = balls[i][3] + balls[j][3] + 1.0;
+      return d2 <= reach * reach;
+    };
     for (std::size_t j = 0; j < ns; ++j) {
       const std::size_t cj = cell_of_[j];
       const int c[3] = {int(cj % std::size_t(m_[0])), int((cj / std::size_t(m_[0])) % std::size_t(m_[1])),
@@ -446,30 +453,19 @@ private:
           if (std::find(near[a], near[a] + count[a], v) == near[a] + count[a])
             near[a][count[a]++] = v;
         }
-      for (int kz = 0; kz < count[2]; ++kz)
-        for (int ky = 0; ky < count[1]; ++ky)
-          for (int kx = 0; kx < count[0]; ++kx) {
-            const std::size_t cell = std::size_t(near[0][kx]) +
-                                     std::size_t(m_[0]) * (std::size_t(near[1][ky]) +
-                                                           std::size_t(m_[1]) * std::size_t(near[2][kz]));
-            if (cell == cj)
-              continue;
-            for (std::size_t q = cell_begin_[cell]; q < cell_begin_[cell + 1]; ++q) {
-              const std::size_t i = cell_spheres_[q];
-              if (pos_[i] >= pos_[j])
-                continue;
-              double d2 = 0.0;
-              for (int a = 0; a < 3; ++a) {
-                double d = balls[i][std::size_t(a)] - balls[j][std::size_t(a)];
-                if (s.box.periodic[a])
-                  d -= n[a] * std::round(d / n[a]);
-                d2 += d * d;
-              }
-              const double reach = balls[i][3] + balls[j][3] + 1.0;
-              if (d2 <= reach * reach)
-                deps_.push_back(i);
-            }
-          }
+      for (int k = 0; k < count[0] * count[1] * count[2]; ++k) {
+        const int kx = k % count[0], ky = k / count[0] % count[1], kz = k / (count[0] * count[1]);
+        const std::size_t cell =
+            std::size_t(near[0][kx]) +
+            std::size_t(m_[0]) * (std::size_t(near[1][ky]) + std::size_t(m_[1]) * std::size_t(near[2][kz]));
+        if (cell == cj)
+          continue;
+        for (std::size_t q = cell_begin_[cell]; q < cell_begin_[cell + 1]; ++q) {
+          const std::size_t i = cell_spheres_[q];
+          if (pos_[i] < pos_[j] && overlap(i, j))
+            deps_.push_back(i);
+        }
+      }
       dep_begin_.push_back(deps_.size());
     }
   }
@@ -483,11 +479,11 @@ private:
   std::vector<Work> work_;
   std::vector<std::array<double, 2>> sphere_error_;
   std::vector<int> sphere_iterations_;
-  std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, colour_begin_,
-      cell_markers_, pos_, dep_begin_, deps_;
+  std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, cell_markers_, pos_,
+      dep_begin_, deps_;
   std::vector<std::uint8_t> done_; // per sphere: its forcing is done (atomic_ref while forcing)
   static_assert(std::atomic_ref<std::uint8_t>::required_alignment == 1);
-  std::array<int, 3> m_{1, 1, 1}; // cells per axis (colour_cells)
+  std::array<int, 3> m_{1, 1, 1}; // cells per axis (set by colour_cells)
   StageInfo info_{"ib_forcing", "ibm",
                   "u* in the coming supports, body poses and velocities, last step's supports",
                   "force density (body force + IB force in the supports), velocity in the supports, marker "
