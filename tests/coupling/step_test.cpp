@@ -5,7 +5,10 @@
 #include "coupling/errors.hpp"
 #include "coupling/step/stages.hpp"
 
+#include "ibm/kernel.hpp"
 #include "ibm/sphere_surface.hpp"
+
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -211,26 +214,26 @@ TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
 
-TEST(BallRuns, EmitEveryCellOfTheBallInTheBoxOnceAndNoOtherAlsoWhenTheBoxSpansAPeriodicAxis) {
-  // Balls in periodic boxes with short axes (support boxes that span a whole axis, clamped to it),
-  // centres and radii from a fixed LCG. A row whose chord holds no cell centre emitted the whole
-  // row when the box spanned the x axis.
+TEST(SupportRuns, EmitEveryCellOfTheShapeInTheBoxOnceAndNoOtherAlsoWhenTheBoxSpansAPeriodicAxis) {
+  // Balls, and balls with the sum of a sphere and a cube (the spheres' supports), in periodic boxes
+  // with short axes (support boxes that span a whole axis, clamped to it), centres and radii from a
+  // fixed LCG. A row whose chord holds no cell centre emitted the whole row when the box spanned
+  // the x axis.
   std::uint64_t seed = 99;
   auto uniform = [&] {
     seed = seed * 6364136223846793005ull + 1442695040888963407ull;
     return double(seed >> 11) * 0x1.0p-53;
   };
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 400; ++trial) {
     const std::array<int, 3> n{4 + int(20 * uniform()), 4 + int(60 * uniform()), 4 + int(20 * uniform())};
     const std::array<bool, 3> periodic{true, uniform() < 0.7, uniform() < 0.7};
     const double a = 1.0 + 7.0 * uniform(), reach = 2.5;
-    std::array<double, 4> ball{};
+    SupportShape shape;
     std::array<int, 6> box{};
     for (int ax = 0; ax < 3; ++ax) {
-      ball[std::size_t(ax)] =
-          periodic[std::size_t(ax)] ? n[std::size_t(ax)] * uniform() : (n[std::size_t(ax)] - 1) * uniform();
-      int lo = int(std::floor(ball[std::size_t(ax)] - a - reach)),
-          hi = int(std::ceil(ball[std::size_t(ax)] + a + reach));
+      double& c = shape.centre[std::size_t(ax)];
+      c = periodic[std::size_t(ax)] ? n[std::size_t(ax)] * uniform() : (n[std::size_t(ax)] - 1) * uniform();
+      int lo = int(std::floor(c - a - reach)), hi = int(std::ceil(c + a + reach));
       if (!periodic[std::size_t(ax)]) {
         lo = std::max(lo, 0);
         hi = std::min(hi, n[std::size_t(ax)] - 1);
@@ -241,42 +244,129 @@ TEST(BallRuns, EmitEveryCellOfTheBallInTheBoxOnceAndNoOtherAlsoWhenTheBoxSpansAP
       box[std::size_t(2 * ax)] = lo;
       box[std::size_t(2 * ax + 1)] = hi;
     }
-    ball[3] = a + 1.5 * std::sqrt(3.0) + 1e-9;
+    if (trial % 2 == 0) { // a ball
+      shape.ball_radius = a + 1.5 * std::sqrt(3.0) + 1e-9;
+    } else { // a sphere's support: phi ball and the cube sum of the marker sphere
+      shape.ball_radius = a + 0.5 * uniform();
+      shape.surface_radius = a - 0.5 * uniform();
+      shape.reach = trial % 4 == 1 ? 1.5 : 2.0;
+    }
     std::vector<ibm::BlockRun> runs;
-    ball_runs(n, periodic, box, ball, runs);
+    support_runs(n, periodic, box, shape, runs);
     const std::size_t cells = std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]);
     std::vector<int> hit(cells, 0);
     for (const auto& r : runs)
       for (std::uint32_t k = 0; k < r.count; ++k)
         ++hit[r.cell + k];
-    // The cells of the box (each once, wrapped) within the ball, by the minimum image.
-    std::vector<int> want(cells, 0);
     auto wrap = [](int i, int m) { return (i % m + m) % m; };
     auto image = [&](double d, int ax) {
       return periodic[std::size_t(ax)] ? d - n[std::size_t(ax)] * std::round(d / n[std::size_t(ax)]) : d;
     };
+    // Inside the shape, with the radii scaled by `scale` (just below or above 1: the rounding of
+    // the chords' ends), by the minimum image.
+    auto inside = [&](double x, double y, double z, double scale) {
+      const double d[3] = {image(x - shape.centre[0], 0), image(y - shape.centre[1], 1),
+                           image(z - shape.centre[2], 2)};
+      double r2 = 0.0, e2 = 0.0;
+      for (double v : d) {
+        r2 += v * v;
+        const double e = std::max(0.0, std::abs(v) - shape.reach * scale);
+        e2 += e * e;
+      }
+      const double R = shape.ball_radius * scale, S = shape.surface_radius * scale;
+      return r2 <= R * R || (shape.surface_radius > 0.0 && e2 <= S * S);
+    };
+    std::vector<int> want(cells, 0); // the cells of the box (each once, wrapped) within the shape
     for (int z = box[4]; z <= box[5]; ++z)
       for (int y = box[2]; y <= box[3]; ++y)
-        for (int x = box[0]; x <= box[1]; ++x) {
-          const double dx = image(x - ball[0], 0), dy = image(y - ball[1], 1), dz = image(z - ball[2], 2);
-          if (dx * dx + dy * dy + dz * dz <= ball[3] * ball[3] * (1.0 - 1e-12))
+        for (int x = box[0]; x <= box[1]; ++x)
+          if (inside(x, y, z, 1.0 - 1e-12))
             want[std::size_t(wrap(x, n[0])) +
                  std::size_t(n[0]) *
                      (std::size_t(wrap(y, n[1])) + std::size_t(n[1]) * std::size_t(wrap(z, n[2])))] = 1;
-        }
     for (std::size_t c = 0; c < cells; ++c) {
       ASSERT_LE(hit[c], 1) << "trial " << trial << " cell " << c << " twice";
       const std::size_t x = c % std::size_t(n[0]), y = c / std::size_t(n[0]) % std::size_t(n[1]),
                         z = c / (std::size_t(n[0]) * std::size_t(n[1]));
-      if (hit[c]) { // no cell outside the ball (up to the rounding of the chord's ends)
-        const double dx = image(double(x) - ball[0], 0), dy = image(double(y) - ball[1], 1),
-                     dz = image(double(z) - ball[2], 2);
-        ASSERT_LE(dx * dx + dy * dy + dz * dz, ball[3] * ball[3] * (1.0 + 1e-12))
-            << "trial " << trial << " cell " << x << " " << y << " " << z;
+      if (hit[c]) {
+        ASSERT_TRUE(inside(double(x), double(y), double(z), 1.0 + 1e-12))
+            << "trial " << trial << " cell " << x << " " << y << " " << z << " outside";
       }
       if (want[c]) {
         ASSERT_EQ(hit[c], 1) << "trial " << trial << " cell " << x << " " << y << " " << z << " missing";
       }
+    }
+  }
+}
+
+TEST(SupportRuns, HoldEveryStencilNodeOfASpheresMarkersAndEveryCellOfItsInternalVolume) {
+  // Spheres at random sub-cell centres and orientations in a periodic box: every node of every
+  // marker's stencil (the Roma and Peskin kernels) and every cell within a + 1/2 of the centre lie
+  // in the sphere's support runs, and the runs are fewer cells than the bounding ball.
+  std::uint64_t seed = 5;
+  auto uniform = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return double(seed >> 11) * 0x1.0p-53;
+  };
+  for (const ibm::Kernel kernel : {ibm::Kernel::Roma3, ibm::Kernel::Peskin4}) {
+    for (int trial = 0; trial < 12; ++trial) {
+      auto cfg = periodic(48);
+      cfg.kernel = kernel;
+      const double a = 3.0 + 4.0 * uniform();
+      SphereInit sp;
+      sp.radius = a;
+      sp.input_radius = a - 0.45;
+      sp.position = {20.0 + uniform(), 47.5 + uniform(), 1.0 * uniform()}; // across two faces
+      SystemState st = make_state(cfg, {sp});
+      const double angle = 2.0 * std::numbers::pi * uniform();
+      const Eigen::Vector3d axis = Eigen::Vector3d(uniform() - 0.5, uniform() - 0.5, 1.0).normalized();
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q)
+          st.bodies.rotation[st.sphere_body[0]][std::size_t(3 * r + q)] = R(r, q);
+      ibm::pose_markers(st.bodies, st.markers);
+      const auto n = st.fluid->size();
+      const std::array<bool, 3> per{true, true, true};
+      std::array<int, 6> box{};
+      for (int ax = 0; ax < 3; ++ax) {
+        const double c = sp.position[ax], reach = ibm::kernel_half_width(kernel) + 1.0;
+        box[std::size_t(2 * ax)] = int(std::floor(c - sp.input_radius - reach));
+        box[std::size_t(2 * ax + 1)] = int(std::ceil(c + sp.input_radius + reach));
+      }
+      std::vector<ibm::BlockRun> runs;
+      support_runs(n, per, box, sphere_support(st, 0, {sp.position[0], sp.position[1], sp.position[2]}),
+                   runs);
+      std::vector<std::uint8_t> in(st.fluid->cells(), 0);
+      std::size_t count = 0;
+      for (const auto& r : runs)
+        for (std::uint32_t k = 0; k < r.count; ++k, ++count)
+          in[r.cell + k] = 1;
+      const int w = ibm::kernel_width(kernel);
+      for (std::size_t m = 0; m < st.markers.size(); ++m) {
+        ibm::AxisStencil s3[3];
+        for (int ax = 0; ax < 3; ++ax)
+          s3[ax] = ibm::make_axis_stencil(kernel, st.markers.position[ax][m], n[ax], true);
+        for (int k = 0; k < w; ++k)
+          for (int j = 0; j < w; ++j)
+            for (int i = 0; i < w; ++i)
+              ASSERT_TRUE(in[st.fluid->index(s3[0].node[i], s3[1].node[j], s3[2].node[k])])
+                  << "kernel " << int(kernel) << " trial " << trial << " marker " << m << " node " << i << j
+                  << k;
+      }
+      for (int z = -12; z <= 12; ++z)
+        for (int y = -12; y <= 12; ++y)
+          for (int x = -12; x <= 12; ++x) {
+            const int p[3] = {int(std::floor(sp.position[0])) + x, int(std::floor(sp.position[1])) + y,
+                              int(std::floor(sp.position[2])) + z};
+            const Eigen::Vector3d d(p[0] - sp.position[0], p[1] - sp.position[1], p[2] - sp.position[2]);
+            if (d.norm() < a + 0.5) {
+              ASSERT_TRUE(
+                  in[st.fluid->index((p[0] + n[0]) % n[0], (p[1] + n[1]) % n[1], (p[2] + n[2]) % n[2])])
+                  << "trial " << trial << " internal cell " << p[0] << " " << p[1] << " " << p[2];
+            }
+          }
+      const double bound = sphere_support_bound(st, 0);
+      EXPECT_LT(double(count), 4.0 / 3.0 * std::numbers::pi * bound * bound * bound);
     }
   }
 }

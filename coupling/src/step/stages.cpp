@@ -124,12 +124,11 @@ void plan_supports(SystemState& s) {
       b[2 * a + 1] = hi;
     }
     next.sphere_box.push_back(b);
-    const double h = ibm::kernel_half_width(s.config.kernel);
-    const std::array<double, 4> ball{
-        s.spheres.position[i][0], s.spheres.position[i][1], s.spheres.position[i][2],
-        std::max(s.spheres.radius[i] + 0.5, s.input_radius[i] + h * std::sqrt(3.0)) + 1e-9};
-    next.sphere_ball.push_back(ball);
-    ball_runs(n, {s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]}, b, ball, next.runs);
+    const std::array<double, 3> c{s.spheres.position[i][0], s.spheres.position[i][1],
+                                  s.spheres.position[i][2]};
+    next.sphere_ball.push_back({c[0], c[1], c[2], sphere_support_bound(s, i)});
+    support_runs(n, {s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]}, b, sphere_support(s, i, c),
+                 next.runs);
     next.run_begin.push_back(next.runs.size());
     for (std::size_t r = next.run_begin[i]; r < next.runs.size(); ++r)
       for (std::uint32_t k = 0; k < next.runs[r].count; ++k)

@@ -152,6 +152,10 @@ void load_state(const CheckpointReader& r, SystemState& s) {
   if (boxes.size() % 6 != 0 || balls.size() % 4 != 0 || boxes.size() / 6 != balls.size() / 4)
     throw InputError("checkpoint arrays 'supports/sphere_box' and 'supports/sphere_ball' are not one box and "
                      "one ball per sphere");
+  if (boxes.size() / 6 != s.spheres.size())
+    throw InputError(
+        fmt::format("checkpoint array 'supports/sphere_box' holds {} boxes; this case has {} spheres",
+                    boxes.size() / 6, s.spheres.size()));
   auto& sup = s.supports;
   sup.planned_step = -1; // the coming forcing's supports are planned again
   sup.next_marked = false;
@@ -168,7 +172,7 @@ void load_state(const CheckpointReader& r, SystemState& s) {
     const std::array<double, 4> ball{balls[4 * k], balls[4 * k + 1], balls[4 * k + 2], balls[4 * k + 3]};
     sup.sphere_box.push_back(b);
     sup.sphere_ball.push_back(ball);
-    ball_runs(n, periodic, b, ball, sup.runs);
+    support_runs(n, periodic, b, sphere_support(s, k, {ball[0], ball[1], ball[2]}), sup.runs);
     sup.run_begin.push_back(sup.runs.size());
   }
   for (const auto& run : sup.runs) {

@@ -96,27 +96,36 @@ std::string gib(double bytes) {
 
 } // namespace
 
-void ball_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
-               const std::array<int, 6>& box, const std::array<double, 4>& ball,
-               std::vector<ibm::BlockRun>& out) {
+void support_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                  const std::array<int, 6>& box, const SupportShape& shape, std::vector<ibm::BlockRun>& out) {
+  const auto& c = shape.centre;
   const auto wrap = [](int i, int m) { return (i % m + m) % m; };
   std::array<bool, 3> full{};
   for (int a = 0; a < 3; ++a)
     full[a] = periodic[a] && box[2 * a + 1] - box[2 * a] + 1 >= n[a];
   const int nbx = box[1] - box[0] + 1, nby = box[3] - box[2] + 1;
-  const double R2 = ball[3] * ball[3];
+  const double R2 = shape.ball_radius * shape.ball_radius, S2 = shape.surface_radius * shape.surface_radius;
   for (int z = box[4]; z <= box[5]; ++z) {
-    double dz = z - ball[2];
+    double dz = z - c[2];
     if (full[2])
       dz -= n[2] * std::round(dz / n[2]);
+    const double ez = std::max(0.0, std::abs(dz) - shape.reach);
     for (int y = box[2]; y <= box[3]; ++y) {
-      double dy = y - ball[1];
+      double dy = y - c[1];
       if (full[1])
         dy -= n[1] * std::round(dy / n[1]);
+      // The half chord: within the ball |dx| <= sqrt(R^2 - dy^2 - dz^2); within the cube sum
+      // max(0, |dx| - reach)^2 <= S^2 - ey^2 - ez^2 (ey, ez the row's distances less the reach).
+      double h = -1.0;
       const double q = R2 - dy * dy - dz * dz;
-      if (q < 0.0)
+      if (q >= 0.0)
+        h = std::sqrt(q);
+      const double ey = std::max(0.0, std::abs(dy) - shape.reach);
+      const double qs = S2 - ey * ey - ez * ez;
+      if (shape.surface_radius > 0.0 && qs >= 0.0)
+        h = std::max(h, shape.reach + std::sqrt(qs));
+      if (h < 0.0)
         continue;
-      const double h = std::sqrt(q);
       const std::size_t row = std::size_t(wrap(y, n[1])) * std::size_t(n[0]) +
                               std::size_t(wrap(z, n[2])) * std::size_t(n[0]) * std::size_t(n[1]);
       const std::uint32_t local_row =
@@ -130,9 +139,9 @@ void ball_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
           x0 += len;
         }
       };
-      int lo = int(std::ceil(ball[0] - h)), hi = int(std::floor(ball[0] + h));
+      int lo = int(std::ceil(c[0] - h)), hi = int(std::floor(c[0] + h));
       if (lo > hi)
-        continue; // no cell of the row lies within the ball (a chord shorter than a cell)
+        continue; // no cell of the row lies within the shape (a chord shorter than a cell)
       if (!full[0]) {
         lo = std::max(lo, box[0]);
         hi = std::min(hi, box[1]);
@@ -144,13 +153,27 @@ void ball_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
         const int wl = wrap(lo, n[0]), wh = wrap(hi, n[0]);
         if (wl <= wh)
           emit(wl, wh);
-        else { // the ball crosses the face: two pieces, in ascending x
+        else { // the chord crosses the face: two pieces, in ascending x
           emit(0, wh);
           emit(wl, n[0] - 1);
         }
       }
     }
   }
+}
+
+SupportShape sphere_support(const SystemState& s, std::size_t i, const std::array<double, 3>& centre) {
+  SupportShape sh;
+  sh.centre = centre;
+  sh.ball_radius = s.spheres.radius[i] + 0.5 + 1e-9;
+  sh.surface_radius = s.input_radius[i] + 1e-9;
+  sh.reach = ibm::kernel_half_width(s.config.kernel) + 1e-9;
+  return sh;
+}
+
+double sphere_support_bound(const SystemState& s, std::size_t i) {
+  const double h = ibm::kernel_half_width(s.config.kernel);
+  return std::max(s.spheres.radius[i] + 0.5, s.input_radius[i] + h * std::sqrt(3.0)) + 1e-9;
 }
 
 int motion_code(SphereMotion m) {

@@ -123,15 +123,17 @@ struct IbBodyInfo {
 };
 
 // Cells whose velocity the IB reads in a step and where its force lives (reset next step).
-// Spheres: the ball of radius R = max(a + 1/2, a_g + h sqrt(3)) around the centre (h the kernel's
-// half width: every stencil node of a marker on the radius a_g, and every cell where the internal-
-// fluid weight phi = clamp(a + 1/2 - r, 0, 1) is not zero), inside the support box (the sphere, the
-// kernel's half width and one node per axis, which is the dense block of its forcing); stored as
-// the ball's row runs. Other bodies: the stencil cells of their markers.
+// Spheres: the nodes within h per axis of a point on the sphere of radius a_g around the centre (h
+// the kernel's half width: every stencil node of a marker on the radius a_g, whatever its place on
+// that sphere) and the nodes within a + 1/2 of the centre (where the internal-fluid weight
+// phi = clamp(a + 1/2 - r, 0, 1) is not zero), inside the support box (the sphere, the kernel's half
+// width and one node per axis, which is the dense block of its forcing); stored as row runs
+// (SupportShape). `sphere_ball` bounds it: the ball of radius max(a + 1/2, a_g + h sqrt(3)). Other
+// bodies: the stencil cells of their markers.
 struct IbSupportCells {
   std::vector<std::array<int, 6>> sphere_box;     // per sphere (local index): lo, hi per axis (unwrapped)
-  std::vector<std::array<double, 4>> sphere_ball; // per sphere: the ball's centre and radius R
-  std::vector<ibm::BlockRun> runs;                // the balls' row runs, sphere after sphere
+  std::vector<std::array<double, 4>> sphere_ball; // per sphere: the centre and a bounding radius
+  std::vector<ibm::BlockRun> runs;                // the supports' row runs, sphere after sphere
   std::vector<std::size_t> run_begin;             // runs of sphere i: [run_begin[i], run_begin[i + 1])
   std::vector<std::size_t> body_cells;            // cells marked for non-sphere bodies
 };
@@ -145,10 +147,21 @@ struct IbSupports : IbSupportCells {
   bool next_marked = false; // the mask marks `next` (planned, not adopted yet)
 };
 
-// Appends the row runs of `ball` inside `box` to `out` (see IbSupports), in z, y, x order.
-void ball_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
-               const std::array<int, 6>& box, const std::array<double, 4>& ball,
-               std::vector<ibm::BlockRun>& out);
+// A sphere's support (IbSupportCells) around `centre`: the nodes within `ball_radius` of it, and,
+// for a surface_radius > 0, the nodes x whose cube [x - reach, x + reach]^3 reaches within
+// surface_radius of it (the sum of that sphere and the cube: every node within `reach` per axis of
+// a point on the sphere). Per row both are chords about the centre, so their union is the longer.
+struct SupportShape {
+  std::array<double, 3> centre{0.0, 0.0, 0.0};
+  double ball_radius = 0.0;
+  double surface_radius = 0.0;
+  double reach = 0.0;
+};
+
+// Appends the row runs of `shape` inside `box` to `out` (see IbSupports), in z, y, x order;
+// distances by the minimum image along a periodic axis the box spans whole.
+void support_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                  const std::array<int, 6>& box, const SupportShape& shape, std::vector<ibm::BlockRun>& out);
 
 // A body spheres can touch, with the per-sphere contact state of the paper's rule.
 struct ContactBody {
@@ -217,5 +230,11 @@ void update_body_poses(SystemState& s, long long time);
 
 // The fluid velocity in the whole box from the current populations (for output and checks).
 void update_velocity_field(SystemState& s);
+
+// Sphere i's support shape (IbSupportCells) around `centre` (the centre it is planned at), with a
+// margin of 1e-9 against the rounding of the markers' poses; and the radius of the ball that
+// bounds it (IbSupportCells::sphere_ball).
+SupportShape sphere_support(const SystemState& s, std::size_t i, const std::array<double, 3>& centre);
+double sphere_support_bound(const SystemState& s, std::size_t i);
 
 } // namespace lbmix::coupling
