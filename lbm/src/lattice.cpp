@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <omp.h>
 #include <stdexcept>
 #include <vector>
@@ -380,6 +381,34 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     }
   };
 
+  // The step consuming a force field (VelocitySample::reset): after a row's collision, the cells
+  // with the reset bit take the sample's force, 8 mask bytes tested at a time (most rows hold none).
+  std::uint8_t* reset = Force && sample ? sample->reset : nullptr;
+  const Real reset_force[3] = {sample ? Real(sample->force[0]) : Real(0),
+                               sample ? Real(sample->force[1]) : Real(0),
+                               sample ? Real(sample->force[2]) : Real(0)};
+  auto step_row = [&](int y, int z) {
+    row_step(y, z);
+    if (!reset)
+      return;
+    const std::size_t row = geo.index(0, y, z);
+    std::uint8_t* m = reset + row;
+    for (std::size_t x = 0; x < std::size_t(nx); x += 8) {
+      const std::size_t e = std::min(x + 8, std::size_t(nx));
+      if (e == x + 8) {
+        std::uint64_t v;
+        std::memcpy(&v, m + x, 8);
+        if (!(v & (0x0101010101010101ull * kResetBit)))
+          continue;
+      }
+      for (std::size_t k = x; k < e; ++k)
+        if (m[k] & kResetBit) {
+          for (int a = 0; a < 3; ++a)
+            force_[std::size_t(a)][row + k] = reset_force[a];
+          m[k] = std::uint8_t(m[k] & ~kResetBit);
+        }
+    }
+  };
   // Small lattices run on one thread: the region's start and barrier cost more than the work.
   const bool parallel = n_ > 32768;
   const int threads = parallel ? omp_get_max_threads() : 1;
@@ -389,10 +418,10 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
 #pragma omp parallel for collapse(2) schedule(static) if (parallel)
     for (int z = 0; z < nz; ++z)
       for (int y = 0; y < ny; ++y)
-        row_step(y, z);
+        step_row(y, z);
     if (sample)
-      sample_all(!even, sample->mask, sample->force_weight, &sample->force, nullptr, velocity_[0].data(),
-                 velocity_[1].data(), velocity_[2].data());
+      sample_all(!even, sample->mask, sample->bits, sample->force_weight, &sample->force, nullptr,
+                 velocity_[0].data(), velocity_[1].data(), velocity_[2].data());
     return;
   }
   // A step touches the planes z - 1 .. z + 1 of a cell (the odd step reads and writes the
@@ -406,7 +435,8 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   Real* vz = velocity_[2].data();
   auto sample_plane = [&](int z) {
     for (int y = 0; y < ny; ++y)
-      sample_row(y, z, even_after, sample->mask, sample->force_weight, &sample->force, nullptr, vx, vy, vz);
+      sample_row(y, z, even_after, sample->mask, sample->bits, sample->force_weight, &sample->force, nullptr,
+                 vx, vy, vz);
   };
   // Blocks of planes of equal work, the work of a plane taken from the time it took in the last
   // sampled steps (a running mean): sampled cells cost more than others, and how much more
@@ -439,7 +469,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     for (int z = z0; z < z1; ++z) {
       const double t0 = omp_get_wtime();
       for (int y = 0; y < ny; ++y)
-        row_step(y, z);
+        step_row(y, z);
       if (z - 1 > z0)
         sample_plane(z - 1);
       took[std::size_t(z)] = omp_get_wtime() - t0;
@@ -532,24 +562,24 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
 template <class Real>
 void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask,
                                         double force_weight) const {
-  sample_all(time_ % 2 == 0, mask, force_weight, nullptr, rho, ux, uy, uz);
+  sample_all(time_ % 2 == 0, mask, 0xFF, force_weight, nullptr, rho, ux, uy, uz);
 }
 
 template <class Real>
-void Lattice<Real>::sample_all(bool even, const std::uint8_t* mask, double force_weight,
+void Lattice<Real>::sample_all(bool even, const std::uint8_t* mask, std::uint8_t bits, double force_weight,
                                const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy,
                                Real* uz) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
 #pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y)
-      sample_row(y, z, even, mask, force_weight, const_force, rho, ux, uy, uz);
+      sample_row(y, z, even, mask, bits, force_weight, const_force, rho, ux, uy, uz);
 }
 
 template <class Real>
-void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask, double force_weight,
-                               const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy,
-                               Real* uz) const {
+void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask, std::uint8_t bits,
+                               double force_weight, const std::array<double, 3>* const_force, Real* rho,
+                               Real* ux, Real* uy, Real* uz) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
   const Real extra = Real(force_weight - 0.5);
   const bool force = cfg_.with_force || const_force;
@@ -636,12 +666,12 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
   std::size_t x = 0;
   while (x < nx_) {
-    if (!mask[row + x]) {
+    if (!(mask[row + x] & bits)) {
       ++x;
       continue;
     }
     std::size_t x1 = x;
-    while (x1 < nx_ && mask[row + x1])
+    while (x1 < nx_ && (mask[row + x1] & bits))
       ++x1;
     if (!interior_row) {
       for (; x < x1; ++x)

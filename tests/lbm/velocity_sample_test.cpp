@@ -1,7 +1,8 @@
 // Lattice::step(VelocitySample): the velocity at the masked cells, sampled inside the step plane by
 // plane, must be bit for bit what step() followed by the masked compute_macroscopic gives, for both
 // parities, walls and periodic faces, the fused path (blocks of planes per thread) and the fallback
-// (too few planes), on one and two threads; cells outside the mask keep their velocity.
+// (too few planes), on one and two threads; cells outside the mask keep their velocity. With a reset
+// mask the step consumes the force where the reset bit is set, the same bits as a reset after it.
 #include "lbm/lattice.hpp"
 
 #include <gtest/gtest.h>
@@ -125,6 +126,58 @@ TEST(VelocitySample, FusedEqualsStepThenMaskedMomentsWalls) {
 TEST(VelocitySample, FallbackPathsAgree) {
   expect_same_sample(make_case({120, 60, 6}, true), 2, 2);
   expect_same_sample(make_case({12, 10, 9}, false), 2, 2);
+}
+
+// The step with `reset`: the populations and the sample of a step with the force as it was (the
+// reset comes after the collision used it), then the force equal to the sample's at the cells with
+// the reset bit, the bit cleared there, every other byte and force untouched.
+void expect_reset_after_use(const Case& c, int threads) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  Lattice<double> with(c.cfg), reference(c.cfg);
+  prepare(with, c, 3);
+  prepare(reference, c, 3);
+  // Sample bit 1 on the case's mask, reset bit on another set of balls (overlapping it in part).
+  std::vector<std::uint8_t> mask(c.mask.size());
+  const auto other = random_mask(c.cfg.size, 29);
+  std::size_t resets = 0;
+  for (std::size_t i = 0; i < mask.size(); ++i) {
+    mask[i] = std::uint8_t((c.mask[i] ? 1 : 0) | (other[i] ? Lattice<double>::kResetBit : 0));
+    resets += other[i] ? 1 : 0;
+  }
+  ASSERT_GT(resets, 100u);
+  const std::vector<std::uint8_t> before = mask;
+  for (int s = 0; s < 2; ++s) {
+    with.step({mask.data(), c.force, 1.0, 1, mask.data()});
+    reference.step({before.data(), c.force, 1.0, 1, nullptr});
+    if (s == 0)
+      for (std::size_t i = 0; i < mask.size(); ++i)
+        if (before[i] & Lattice<double>::kResetBit)
+          for (int a = 0; a < 3; ++a)
+            reference.force(a)[i] = c.force[std::size_t(a)];
+    for (std::size_t i = 0; i < mask.size(); ++i)
+      ASSERT_EQ(int(mask[i]), int(before[i] & ~Lattice<double>::kResetBit)) << "mask byte " << i;
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_EQ(std::memcmp(with.force(a), reference.force(a), with.cells() * sizeof(double)), 0)
+          << "force " << a << " after step " << s << ", " << threads << " threads";
+      for (std::size_t i = 0; i < mask.size(); ++i)
+        if (c.mask[i]) {
+          ASSERT_EQ(std::memcmp(&with.velocity(a)[i], &reference.velocity(a)[i], sizeof(double)), 0)
+              << "sampled velocity at " << i;
+        }
+    }
+    for (int slot = 0; slot < d3q19::Q; ++slot)
+      ASSERT_EQ(std::memcmp(with.storage(slot), reference.storage(slot), with.cells() * sizeof(double)), 0)
+          << "populations differ after step " << s;
+  }
+  omp_set_num_threads(saved);
+}
+
+TEST(VelocitySample, ResetConsumesTheForceAfterTheCollisionUsedIt) {
+  expect_reset_after_use(make_case({40, 36, 26}, false), 1); // fused
+  expect_reset_after_use(make_case({40, 36, 26}, true), 2);  // fused, walls, blocks per thread
+  expect_reset_after_use(make_case({120, 60, 6}, true), 2);  // fallback: too few planes
+  expect_reset_after_use(make_case({12, 10, 9}, false), 2);  // small: one thread
 }
 
 TEST(VelocitySample, NeedsAMask) {

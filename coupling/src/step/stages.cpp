@@ -78,69 +78,121 @@ void for_box_rows(const lbm::Lattice<double>& lat, const std::array<int, 6>& b, 
 
 // ---------------------------------------------------------------------------------------------
 // Supports of the IB forcing (IbSupports). The fluid stage plans the coming forcing's supports
-// before its step, so that the step itself can sample u* there (lbm::Lattice::VelocitySample);
-// the forcing then resets the last forcing's force and adopts them.
+// before its step, so that the step itself can sample u* there (lbm::Lattice::VelocitySample) and
+// reset the last forcing's force once it has used it; the forcing then adopts them.
+
+// Mask bits: the coming (or current) supports, and the last forcing's supports whose force the
+// next fluid step resets (lbm::Lattice::VelocitySample::reset).
+constexpr std::uint8_t kSupportBit = 1;
+constexpr std::uint8_t kResetBit = lbm::Lattice<double>::kResetBit;
+static_assert((kSupportBit & kResetBit) == 0);
+
+// Runs the body fn(c0, c1) on each thread with its own slab of planes [c0, c1) of cells (a run lies
+// within one row, so each cell of a run is written by the thread that owns its plane: no two
+// threads write one cell).
+template <class Fn>
+void for_slabs(const lbm::Lattice<double>& lat, bool parallel, Fn&& fn) {
+  const auto n = lat.size();
+  const std::size_t plane = std::size_t(n[0]) * std::size_t(n[1]), planes = std::size_t(n[2]);
+#pragma omp parallel if (parallel)
+  {
+    const std::size_t t = std::size_t(omp_get_thread_num()), threads = std::size_t(omp_get_num_threads());
+    fn(planes * t / threads * plane, planes * (t + 1) / threads * plane);
+  }
+}
 
 // The coming forcing's supports at the bodies' current poses (markers posed) into sup.next, and
-// the mask moved from the last supports to them. The last forcing's force stays (the fluid step
-// still uses it) until adopt_supports.
+// the mask moved from the last supports to them: kSupportBit on the coming ones, and, unless they
+// were reset already (a plan not adopted yet: a stage list that runs the fluid stage twice before
+// a forcing), kResetBit on the last ones, whose force stays until the fluid step or adopt_supports
+// resets it. The spheres' runs are found in parallel (contiguous ranges of spheres per thread,
+// joined in sphere order: the same runs for any thread count).
 void plan_supports(SystemState& s) {
   auto& lat = *s.fluid;
   auto& sup = s.supports;
-  // The mask marks the current supports, or a plan not adopted yet (a stage list that runs the
-  // fluid stage twice before a forcing). (Runs are short, a dozen cells: plain loops, not a memset
-  // call per run.)
-  std::uint8_t* mask = sup.mask.data();
+  const bool reset = !sup.next_marked;
   const IbSupportCells& marked = sup.next_marked ? sup.next : static_cast<const IbSupportCells&>(sup);
-  for (const auto& r : marked.runs)
-    for (std::uint32_t k = 0; k < r.count; ++k)
-      mask[r.cell + k] = 0;
-  for (const auto idx : marked.body_cells)
-    mask[idx] = 0;
   sup.next_marked = true;
+  sup.force_reset = false;
   auto& next = sup.next;
-  next.sphere_box.clear();
-  next.sphere_ball.clear();
-  next.runs.clear();
-  next.run_begin.assign(1, 0);
-  next.body_cells.clear();
   sup.planned_step = s.step;
-
   const auto n = lat.size();
+  const std::size_t ns = s.spheres.size();
+  next.sphere_box.resize(ns);
+  next.sphere_ball.resize(ns);
   const double reach = ibm::kernel_half_width(s.config.kernel) + 1.0;
-  for (std::size_t i = 0; i < s.spheres.size(); ++i) {
-    std::array<int, 6> b{};
-    for (int a = 0; a < 3; ++a) {
-      const double c = s.spheres.position[i][a], r = s.input_radius[i] + reach;
-      int lo = int(std::floor(c - r)), hi = int(std::ceil(c + r));
-      if (!s.box.periodic[a]) {
-        lo = std::max(lo, 0);
-        hi = std::min(hi, n[a] - 1);
-      } else if (hi - lo + 1 > n[a]) {
-        lo = 0;
-        hi = n[a] - 1;
+  const std::array<bool, 3> periodic{s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]};
+  const int threads = omp_get_max_threads();
+  const bool parallel = ns >= 16 && threads > 1;
+  if (sup.thread_runs.size() < std::size_t(threads))
+    sup.thread_runs.resize(std::size_t(threads));
+  std::vector<std::size_t>& counts = sup.thread_counts;
+  counts.assign(std::size_t(threads) + 1, 0);
+  next.run_begin.resize(ns + 1);
+  next.run_begin[0] = 0;
+#pragma omp parallel if (parallel)
+  {
+    const std::size_t t = std::size_t(omp_get_thread_num()), T = std::size_t(omp_get_num_threads());
+    auto& mine = sup.thread_runs[t];
+    mine.clear();
+    const std::size_t i0 = ns * t / T, i1 = ns * (t + 1) / T;
+    for (std::size_t i = i0; i < i1; ++i) {
+      std::array<int, 6> b{};
+      for (int a = 0; a < 3; ++a) {
+        const double c = s.spheres.position[i][a], r = s.input_radius[i] + reach;
+        int lo = int(std::floor(c - r)), hi = int(std::ceil(c + r));
+        if (!s.box.periodic[a]) {
+          lo = std::max(lo, 0);
+          hi = std::min(hi, n[a] - 1);
+        } else if (hi - lo + 1 > n[a]) {
+          lo = 0;
+          hi = n[a] - 1;
+        }
+        b[2 * a] = lo;
+        b[2 * a + 1] = hi;
       }
-      b[2 * a] = lo;
-      b[2 * a + 1] = hi;
+      next.sphere_box[i] = b;
+      const std::array<double, 3> c{s.spheres.position[i][0], s.spheres.position[i][1],
+                                    s.spheres.position[i][2]};
+      next.sphere_ball[i] = {c[0], c[1], c[2], sphere_support_bound(s, i)};
+      support_runs(n, periodic, b, sphere_support(s, i, c), mine);
+      next.run_begin[i + 1] = mine.size(); // local to the thread's runs until joined below
     }
-    next.sphere_box.push_back(b);
-    const std::array<double, 3> c{s.spheres.position[i][0], s.spheres.position[i][1],
-                                  s.spheres.position[i][2]};
-    next.sphere_ball.push_back({c[0], c[1], c[2], sphere_support_bound(s, i)});
-    support_runs(n, {s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]}, b, sphere_support(s, i, c),
-                 next.runs);
-    next.run_begin.push_back(next.runs.size());
-    for (std::size_t r = next.run_begin[i]; r < next.runs.size(); ++r)
-      for (std::uint32_t k = 0; k < next.runs[r].count; ++k)
-        mask[next.runs[r].cell + k] = 1;
+    counts[t + 1] = mine.size();
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t k = 0; k < T; ++k)
+        counts[k + 1] += counts[k];
+      next.runs.resize(counts[T]);
+    }
+    std::copy(mine.begin(), mine.end(), next.runs.begin() + std::ptrdiff_t(counts[t]));
+    for (std::size_t i = i0; i < i1; ++i)
+      next.run_begin[i + 1] += counts[t];
   }
+  // The mask: the last supports to reset (or cleared), then the coming ones; each thread its slab.
+  std::uint8_t* mask = sup.mask.data();
+  const std::uint8_t old_mark = reset ? kResetBit : 0;
+  for_slabs(lat, parallel, [&](std::size_t c0, std::size_t c1) {
+    for (const auto& r : marked.runs)
+      if (r.cell >= c0 && r.cell < c1)
+        for (std::uint32_t k = 0; k < r.count; ++k)
+          mask[r.cell + k] = old_mark;
+    for (const auto idx : marked.body_cells)
+      if (idx >= c0 && idx < c1)
+        mask[idx] = old_mark;
+    for (const auto& r : next.runs)
+      if (r.cell >= c0 && r.cell < c1)
+        for (std::uint32_t k = 0; k < r.count; ++k)
+          mask[r.cell + k] |= kSupportBit;
+  });
   // Other bodies (the impeller): the stencil cells of their posed markers, with the stencils the
   // transfer itself uses (so that no cell the forcing reads or writes is left unmarked).
+  next.body_cells.clear();
   const std::size_t first_other = s.spheres.size();
   if (first_other == s.body_count())
     return;
   const int w = ibm::kernel_width(s.config.kernel);
-  const std::array<bool, 3> periodic{s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]};
   const std::size_t m_end = s.markers.size();
   for (std::size_t m = s.bodies.marker_begin[first_other]; m < m_end; ++m) {
     ibm::AxisStencil st[3];
@@ -150,50 +202,49 @@ void plan_supports(SystemState& s) {
       for (int j = 0; j < w; ++j)
         for (int i = 0; i < w; ++i) {
           const std::size_t idx = lat.index(st[0].node[i], st[1].node[j], st[2].node[k]);
-          if (!sup.mask[idx]) {
-            sup.mask[idx] = 1;
+          if (!(mask[idx] & kSupportBit)) {
+            mask[idx] |= kSupportBit;
             next.body_cells.push_back(idx);
           }
         }
   }
 }
 
-// Undoes the last forcing: its force lived only inside its supports (spreading never leaves a
-// body's support), so resetting them to the body force clears it. Then the planned supports
-// become the current ones.
+// Undoes the last forcing where the fluid step has not (sup.force_reset): its force lived only
+// inside its supports (spreading never leaves a body's support), so resetting them to the body
+// force clears it. Then the planned supports become the current ones.
 void adopt_supports(SystemState& s) {
   auto& lat = *s.fluid;
   auto& sup = s.supports;
-  const auto& bf = s.config.body_force;
-  double* fx = lat.force(0);
-  double* fy = lat.force(1);
-  double* fz = lat.force(2);
-  // The threads split the lattice into slabs of planes and each resets the cells in its own slab
-  // (a run lies within one row, and the runs of different bodies may share cells: a cell is
-  // always written by the thread that owns its plane, so no two threads write one cell).
-  const auto n = lat.size();
-  const std::size_t plane = std::size_t(n[0]) * std::size_t(n[1]), planes = std::size_t(n[2]);
-  const bool parallel = sup.runs.size() + sup.body_cells.size() > 4096;
-#pragma omp parallel if (parallel)
-  {
-    const std::size_t t = std::size_t(omp_get_thread_num()), threads = std::size_t(omp_get_num_threads());
-    const std::size_t c0 = planes * t / threads * plane, c1 = planes * (t + 1) / threads * plane;
-    for (const auto& r : sup.runs) {
-      if (r.cell < c0 || r.cell >= c1)
-        continue;
-      for (std::uint32_t k = 0; k < r.count; ++k) {
-        fx[r.cell + k] = bf[0];
-        fy[r.cell + k] = bf[1];
-        fz[r.cell + k] = bf[2];
+  if (!sup.force_reset) {
+    const auto& bf = s.config.body_force;
+    double* fx = lat.force(0);
+    double* fy = lat.force(1);
+    double* fz = lat.force(2);
+    std::uint8_t* mask = sup.mask.data();
+    const bool parallel = sup.runs.size() + sup.body_cells.size() > 4096;
+    for_slabs(lat, parallel, [&](std::size_t c0, std::size_t c1) {
+      for (const auto& r : sup.runs) {
+        if (r.cell < c0 || r.cell >= c1)
+          continue;
+        for (std::uint32_t k = 0; k < r.count; ++k) {
+          fx[r.cell + k] = bf[0];
+          fy[r.cell + k] = bf[1];
+          fz[r.cell + k] = bf[2];
+          mask[r.cell + k] &= std::uint8_t(~kResetBit);
+        }
       }
-    }
-    for (const auto idx : sup.body_cells)
-      if (idx >= c0 && idx < c1)
-        for (int a = 0; a < 3; ++a)
-          lat.force(a)[idx] = bf[a];
+      for (const auto idx : sup.body_cells)
+        if (idx >= c0 && idx < c1) {
+          for (int a = 0; a < 3; ++a)
+            lat.force(a)[idx] = bf[a];
+          mask[idx] &= std::uint8_t(~kResetBit);
+        }
+    });
   }
   std::swap(static_cast<IbSupportCells&>(sup), sup.next);
   sup.next_marked = false;
+  sup.force_reset = false;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -209,7 +260,9 @@ public:
     // force to the body force: the velocity the collision after this step produces (stages.hpp).
     ibm::pose_markers(s.bodies, s.markers);
     plan_supports(s);
-    s.fluid->step({s.supports.mask.data(), s.config.body_force, 1.0});
+    auto& mask = s.supports.mask;
+    s.fluid->step({mask.data(), s.config.body_force, 1.0, kSupportBit, mask.data()});
+    s.supports.force_reset = true; // the step reset the last forcing's force after using it
   }
 
 private:

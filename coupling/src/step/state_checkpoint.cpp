@@ -159,6 +159,7 @@ void load_state(const CheckpointReader& r, SystemState& s) {
   auto& sup = s.supports;
   sup.planned_step = -1; // the coming forcing's supports are planned again
   sup.next_marked = false;
+  sup.force_reset = false;
   sup.sphere_box.clear();
   sup.sphere_ball.clear();
   sup.runs.clear();

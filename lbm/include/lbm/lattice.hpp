@@ -61,10 +61,20 @@ public:
   // give with the force field equal to `force` at the masked cells; but each z plane is sampled as
   // soon as the step has finished the planes on both sides of it, while they are still in cache
   // (each thread walks its own block of planes; the planes at the blocks' ends after a barrier).
+  //
+  // `bits` selects the sampled cells: those whose mask byte has one of them set (all: non-zero).
+  // With `reset` (the same mask, writable; a lattice with a force field), the step also consumes a
+  // force field that holds for one step only: at the cells whose byte has kResetBit set it sets the
+  // force density to `force` once the collision there has used it, and clears the bit (each row
+  // right after its collision, while its lines are in cache). The bits are the same as those of
+  // step(sample) and then that reset.
+  static constexpr std::uint8_t kResetBit = 2;
   struct VelocitySample {
     const std::uint8_t* mask = nullptr;
     std::array<double, 3> force{0.0, 0.0, 0.0};
     double force_weight = 0.5;
+    std::uint8_t bits = 0xFF;
+    std::uint8_t* reset = nullptr;
   };
   void step(const VelocitySample& sample);
 
@@ -121,11 +131,12 @@ private:
   // populations() at the given parity of the step count (even: after an even number of steps).
   void populations_at(std::size_t idx, Real (&f)[d3q19::Q], bool even) const;
   // sample_row over every row, in parallel.
-  void sample_all(bool even, const std::uint8_t* mask, double force_weight,
+  void sample_all(bool even, const std::uint8_t* mask, std::uint8_t bits, double force_weight,
                   const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
-  // The masked velocity of compute_macroscopic over row (y, z), at parity `even`, with the force
-  // density of the field (const_force null) or the constant *const_force.
-  void sample_row(int y, int z, bool even, const std::uint8_t* mask, double force_weight,
+  // The masked velocity of compute_macroscopic over row (y, z) (the cells whose mask byte has one
+  // of `bits`), at parity `even`, with the force density of the field (const_force null) or the
+  // constant *const_force.
+  void sample_row(int y, int z, bool even, const std::uint8_t* mask, std::uint8_t bits, double force_weight,
                   const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
 
   LatticeConfig cfg_;

@@ -138,13 +138,19 @@ struct IbSupportCells {
   std::vector<std::size_t> body_cells;            // cells marked for non-sphere bodies
 };
 // The supports of the last IB forcing (where its force lives), and the mask: one byte per lattice
-// cell, set on the supports of the last forcing, or, once the fluid stage has planned the coming
-// forcing (`planned_step` = the step being done), on those of `next`.
+// cell, bit 1 set on the supports of the last forcing, or, once the fluid stage has planned the
+// coming forcing (`planned_step` = the step being done), on those of `next`; bit 2 then on the
+// last forcing's supports until their force is reset (by the fluid step that uses it, or by the
+// forcing's adopting the plan).
 struct IbSupports : IbSupportCells {
   std::vector<std::uint8_t> mask;
   IbSupportCells next;
   long long planned_step = -1;
   bool next_marked = false; // the mask marks `next` (planned, not adopted yet)
+  bool force_reset = false; // the last forcing's force is reset already (bit 2 cleared)
+  // Scratch of the planning (per thread: the runs of its spheres; the threads' offsets).
+  std::vector<std::vector<ibm::BlockRun>> thread_runs;
+  std::vector<std::size_t> thread_counts;
 };
 
 // A sphere's support (IbSupportCells) around `centre`: the nodes within `ball_radius` of it, and,
