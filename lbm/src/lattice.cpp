@@ -212,6 +212,25 @@ Lattice<Real>::Lattice(const LatticeConfig& cfg) : cfg_(cfg) {
       force_[a] = AlignedBuffer<Real>(n_);
   }
   first_touch();
+  // The odd-time read links of the face cells by class (sample_row), for lattices at least 3
+  // cells along every axis (thinner ones sample their face cells one by one).
+  if (nx_ >= 3 && ny_ >= 3 && nz_ >= 3) {
+    const Geometry geo = make_geometry<Real>(cfg_, stride_);
+    face_links_.resize(27);
+    const int n[3] = {cfg_.size[0], cfg_.size[1], cfg_.size[2]};
+    for (int k = 0; k < 27; ++k) {
+      int p[3];
+      for (int a = 0, q = k; a < 3; ++a, q /= 3)
+        p[a] = q % 3 == 0 ? 0 : q % 3 == 1 ? 1 : n[a] - 1; // a representative of the class
+      const std::ptrdiff_t at =
+          std::ptrdiff_t(index(std::size_t(p[0]), std::size_t(p[1]), std::size_t(p[2])));
+      for (int i = 0; i < Q; ++i) {
+        const Link r = geo.read(p, i);
+        face_links_[std::size_t(k)].offset[i] = r.offset - at;
+        face_links_[std::size_t(k)].add[i] = Real(r.add);
+      }
+    }
+  }
 }
 
 template <class Real>
@@ -619,18 +638,26 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   };
   // A span of interior cells [idx, idx + len), vectorised over the cells; per cell the sums of
   // detail::moments in its order, so the same bits as macroscopic().
+  // Face cells (odd time) take their class's links, with the wall terms added as populations_at
+  // adds them: f[c + offset_i] + add_i.
   const Real* fd = f_.data();
-  auto span_with = [&]<bool ConstF>(std::size_t idx, std::size_t len) {
+  auto span_with = [&]<bool ConstF, bool Links>(std::size_t idx, std::size_t len, const FaceLinks* links) {
     const Real* Fx = ConstF ? nullptr : force_[0].data();
     const Real* Fy = ConstF ? nullptr : force_[1].data();
     const Real* Fz = ConstF ? nullptr : force_[2].data();
+    const std::ptrdiff_t* off = Links ? links->offset : slot;
     const std::size_t end = idx + len;
 #pragma omp simd
     for (std::size_t c = idx; c < end; ++c) {
       Real r, jx, jy, jz;
       detail::moment_sums_of<Real>(
-          [&](int i) __attribute__((always_inline)) { return fd[std::ptrdiff_t(c) + slot[i]]; }, r, jx, jy,
-          jz);
+          [&](int i) __attribute__((always_inline)) {
+            if constexpr (Links)
+              return fd[std::ptrdiff_t(c) + off[i]] + links->add[i];
+            else
+              return fd[std::ptrdiff_t(c) + off[i]];
+          },
+          r, jx, jy, jz);
       Real fx = Real(0), fy = Real(0), fz = Real(0);
       if (ConstF) {
         fx = cf[0];
@@ -656,14 +683,23 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       uz[c] = u2;
     }
   };
-  auto span = [&](std::size_t idx, std::size_t len) {
-    if (const_force)
-      span_with.template operator()<true>(idx, len);
-    else
-      span_with.template operator()<false>(idx, len);
+  auto span = [&](std::size_t idx, std::size_t len, const FaceLinks* links = nullptr) {
+    if (const_force) {
+      if (links)
+        span_with.template operator()<true, true>(idx, len, links);
+      else
+        span_with.template operator()<true, false>(idx, len, nullptr);
+    } else {
+      if (links)
+        span_with.template operator()<false, true>(idx, len, links);
+      else
+        span_with.template operator()<false, false>(idx, len, nullptr);
+    }
   };
   const std::size_t row = index(0, y, z);
   const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
+  auto row_class = [](int v, int n) { return v == 0 ? 0 : v == n - 1 ? 2 : 1; };
+  const std::size_t row_links = std::size_t(3 * row_class(y, ny) + 9 * row_class(z, nz));
   std::size_t x = 0;
   while (x < nx_) {
     if (!(mask[row + x] & bits)) {
@@ -673,20 +709,27 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     std::size_t x1 = x;
     while (x1 < nx_ && (mask[row + x1] & bits))
       ++x1;
-    if (!interior_row) {
+    if (!interior_row && face_links_.empty()) {
       for (; x < x1; ++x)
         cell(row + x);
       continue;
     }
-    // At odd time the first and last cells of the row are on x faces.
+    // At odd time the first and last cells of the row are on x faces, and a row on a y or z face
+    // has face links throughout.
     const std::size_t lo = even ? x : std::max<std::size_t>(x, 1);
     const std::size_t hi = even ? x1 : std::min(x1, nx_ - 1);
+    auto face = [&](std::size_t c) {
+      if (face_links_.empty())
+        cell(row + c);
+      else
+        span(row + c, 1, &face_links_[(c == 0 ? 0 : c + 1 == nx_ ? 2 : 1) + row_links]);
+    };
     for (std::size_t c = x; c < lo; ++c)
-      cell(row + c);
+      face(c);
     if (lo < hi)
-      span(row + lo, hi - lo);
+      span(row + lo, hi - lo, interior_row ? nullptr : &face_links_[1 + row_links]);
     for (std::size_t c = std::max(hi, lo); c < x1; ++c)
-      cell(row + c);
+      face(c);
     x = x1;
   }
 }

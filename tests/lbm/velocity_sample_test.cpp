@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -178,6 +179,31 @@ TEST(VelocitySample, ResetConsumesTheForceAfterTheCollisionUsedIt) {
   expect_reset_after_use(make_case({40, 36, 26}, true), 2);  // fused, walls, blocks per thread
   expect_reset_after_use(make_case({120, 60, 6}, true), 2);  // fallback: too few planes
   expect_reset_after_use(make_case({12, 10, 9}, false), 2);  // small: one thread
+}
+
+// The masked moments of the vectorised spans (face cells through their class's links) against
+// macroscopic() cell by cell (populations() and its boundary rules), at both parities, with a
+// moving wall and periodic faces; every cell of the lattice masked.
+TEST(VelocitySample, MaskedMomentsEqualTheCellByCellMomentsOnEveryFace) {
+  for (const bool walls : {false, true}) {
+    Case c = make_case({14, 11, 9}, walls);
+    std::fill(c.mask.begin(), c.mask.end(), std::uint8_t(1));
+    Lattice<double> lat(c.cfg);
+    prepare(lat, c, 5);
+    std::vector<double> u[3];
+    for (auto& v : u)
+      v.assign(lat.cells(), 0.0);
+    for (int s = 0; s < 3; ++s) {
+      lat.compute_macroscopic(nullptr, u[0].data(), u[1].data(), u[2].data(), c.mask.data(), 0.5);
+      for (std::size_t idx = 0; idx < lat.cells(); ++idx) {
+        const auto m = lat.macroscopic(idx);
+        for (int a = 0; a < 3; ++a)
+          ASSERT_EQ(std::memcmp(&u[a][idx], &m.u[a], sizeof(double)), 0)
+              << "cell " << idx << " axis " << a << " after " << s << " steps, walls " << walls;
+      }
+      lat.step();
+    }
+  }
 }
 
 TEST(VelocitySample, NeedsAMask) {

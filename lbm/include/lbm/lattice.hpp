@@ -142,6 +142,13 @@ private:
   LatticeConfig cfg_;
   std::size_t nx_, ny_, nz_, n_;
   std::size_t stride_; // distance between two direction arrays (padded)
+  // Odd-time read links of a cell relative to its index, per class of cell (x, y, z each: first,
+  // interior, last; index cx + 3 cy + 9 cz): offsets into the populations and wall terms.
+  struct FaceLinks {
+    std::ptrdiff_t offset[d3q19::Q];
+    Real add[d3q19::Q];
+  };
+  std::vector<FaceLinks> face_links_;
   AlignedBuffer<Real> f_;
   std::array<AlignedBuffer<Real>, 3> velocity_;
   std::array<AlignedBuffer<Real>, 3> force_;
