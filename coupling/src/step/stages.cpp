@@ -268,7 +268,7 @@ public:
 private:
   StageInfo info_{"fluid", "fluid", "populations, force density, body poses, last step's supports",
                   "populations (one collide-and-stream, Guo forcing, half-way bounce-back walls); the "
-                  "coming IB supports and u* there"};
+                  "coming IB supports and u* there; the last forcing's force reset to the body force"};
 };
 
 // ---------------------------------------------------------------------------------------------

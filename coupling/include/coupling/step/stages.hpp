@@ -4,19 +4,22 @@
 // Order (the paper, "Modeling Approach"; design.md):
 //   1. fluid           reads: populations, force density, body poses, last step's supports;
 //                      writes: populations, the coming supports (planned, IbSupports::next, and the
-//                      mask), u* there
+//                      mask), u* there, the force density reset to the body force in the last
+//                      supports
 //                      One fused collide-and-stream (lbm::Lattice::step) with the force density of
 //                      the previous step (Guo forcing); walls by half-way bounce-back. With IB bodies
 //                      the markers are posed and the coming forcing's supports planned first, so that
 //                      the step samples the velocity the following collision produces,
 //                      u* = (sum c f + F_body)/rho (its post-collision momentum), at the support cells
-//                      plane by plane while the planes are in cache (lbm::Lattice::VelocitySample).
+//                      plane by plane while the planes are in cache (lbm::Lattice::VelocitySample),
+//                      and resets the IB part of the force in the last supports row by row once the
+//                      collision has used it (VelocitySample::reset).
 //   2. ib_forcing      reads: u* in the coming supports, body poses and velocities, last step's
 //                      supports; writes: force density (body force + IB force in the supports),
 //                      velocity in the supports, marker forces, supports, no-slip error
-//                      The IB part of the force of the last step is reset to the body force in the
-//                      last supports and the planned supports become the current ones (without the
-//                      fluid stage before it, it plans and samples u* itself: the same values); the
+//                      The planned supports become the current ones (without the fluid stage before
+//                      it, it plans, resets the last supports' force and samples u* itself: the same
+//                      values); the
 //                      markers of every body are driven to the rigid surface velocity by
 //                      multi-direct forcing (ibm::direct_forcing for the impeller, then each sphere on
 //                      its own dense block, ibm/block_forcing.hpp; response 1/rho).
