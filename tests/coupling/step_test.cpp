@@ -159,6 +159,78 @@ TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
 
+TEST(IbForcing, TheMaskMarksExactlyTheSupportsInAnyStageOrder) {
+  // After every step the mask's support bit marks exactly the cells of the supports it names (the
+  // current ones, or the plan of a fluid stage not adopted yet) and no reset bit is left: the
+  // coupled step; the forcing first and the fluid stage last (the forcing then replans over a plan
+  // not adopted); two fluid stages before the forcing, the spheres moved between them. A sphere
+  // driven across the cells, a settling one and a rotating paddle, whose supports move.
+  auto c = periodic(24, 0.8);
+  c.gravity = {0.0, 0.0, -4e-4};
+  std::vector<SphereInit> spheres(2);
+  spheres[0].position = {15.2, 12.3, 11.8};
+  spheres[1].position = {15.6, 12.1, 18.4};
+  for (auto& sp : spheres) {
+    sp.radius = sp.input_radius = 3.0;
+    sp.density = 3.0;
+  }
+  spheres[0].motion = SphereMotion::Driven;
+  spheres[0].velocity = {0.15, 0.07, 0.0};
+  BodyInit paddle;
+  paddle.name = "paddle";
+  for (int k = -4; k <= 4; ++k)
+    paddle.markers.add({0.0, 0.5 * k, 0.0}, 0.5);
+  paddle.kinematics = BodyKinematics::Rotating;
+  paddle.centre = {12.0, 12.0, 12.0};
+  paddle.angular_velocity = {0.0, 0.0, 0.05};
+  for (int order = 0; order < 4; ++order) {
+    auto st = make_state(c, spheres, {paddle});
+    TimeStep step;
+    if (order == 0) {
+      step = make_coupled_step(st);
+    } else if (order == 1) {
+      step.add(make_ib_forcing_stage());
+      step.add(make_body_loads_stage());
+      step.add(make_particle_stage(st));
+      step.add(make_body_kinematics_stage());
+      step.add(make_fluid_stage());
+    } else if (order == 2) {
+      step.add(make_fluid_stage());
+      step.add(make_fluid_stage());
+      step.add(make_ib_forcing_stage());
+      step.add(make_body_loads_stage());
+      step.add(make_particle_stage(st));
+      step.add(make_body_kinematics_stage());
+    } else {
+      step.add(make_fluid_stage());
+      step.add(make_particle_stage(st));
+      step.add(make_fluid_stage());
+      step.add(make_ib_forcing_stage());
+      step.add(make_body_loads_stage());
+      step.add(make_body_kinematics_stage());
+    }
+    for (int k = 0; k < 8; ++k) {
+      step.advance(st);
+      const auto& sup = st.supports;
+      const IbSupportCells& named = sup.next_marked ? sup.next : static_cast<const IbSupportCells&>(sup);
+      std::vector<std::uint8_t> want(st.fluid->cells(), 0);
+      for (const auto& r : named.runs)
+        for (std::uint32_t q = 0; q < r.count; ++q)
+          want[r.cell + q] = 1;
+      for (const auto idx : named.body_cells)
+        want[idx] = 1;
+      std::size_t wrong = 0, reset_left = 0;
+      for (std::size_t i = 0; i < want.size(); ++i) {
+        wrong += (sup.mask[i] & 1) != want[i];
+        reset_left += (sup.mask[i] & 2) != 0;
+      }
+      EXPECT_EQ(wrong, 0u) << "order " << order << ", step " << k;
+      EXPECT_EQ(reset_left, 0u) << "order " << order << ", step " << k;
+    }
+    EXPECT_GT(st.spheres.position[0][0], spheres[0].position[0] + 1.0) << "order " << order;
+  }
+}
+
 TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
   // 150 spheres of a = 3 at random in a periodic 64^3 box (support boxes 12 or 13 wide: 4 colour
   // cells per axis, 8 cells of each colour): many pairs closer than the two support radii
@@ -229,21 +301,11 @@ TEST(SupportRuns, EmitEveryCellOfTheShapeInTheBoxOnceAndNoOtherAlsoWhenTheBoxSpa
     const std::array<bool, 3> periodic{true, uniform() < 0.7, uniform() < 0.7};
     const double a = 1.0 + 7.0 * uniform(), reach = 2.5;
     SupportShape shape;
-    std::array<int, 6> box{};
     for (int ax = 0; ax < 3; ++ax) {
       double& c = shape.centre[std::size_t(ax)];
       c = periodic[std::size_t(ax)] ? n[std::size_t(ax)] * uniform() : (n[std::size_t(ax)] - 1) * uniform();
-      int lo = int(std::floor(c - a - reach)), hi = int(std::ceil(c + a + reach));
-      if (!periodic[std::size_t(ax)]) {
-        lo = std::max(lo, 0);
-        hi = std::min(hi, n[std::size_t(ax)] - 1);
-      } else if (hi - lo + 1 > n[std::size_t(ax)]) {
-        lo = 0;
-        hi = n[std::size_t(ax)] - 1;
-      }
-      box[std::size_t(2 * ax)] = lo;
-      box[std::size_t(2 * ax + 1)] = hi;
     }
+    const std::array<int, 6> box = support_box(n, periodic, shape.centre, a + reach);
     if (trial % 2 == 0) { // a ball
       shape.ball_radius = a + 1.5 * std::sqrt(3.0) + 1e-9;
     } else { // a sphere's support: phi ball and the cube sum of the marker sphere
@@ -255,10 +317,24 @@ TEST(SupportRuns, EmitEveryCellOfTheShapeInTheBoxOnceAndNoOtherAlsoWhenTheBoxSpa
     support_runs(n, periodic, box, shape, runs);
     const std::size_t cells = std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]);
     std::vector<int> hit(cells, 0);
-    for (const auto& r : runs)
-      for (std::uint32_t k = 0; k < r.count; ++k)
-        ++hit[r.cell + k];
     auto wrap = [](int i, int m) { return (i % m + m) % m; };
+    // Each run's block offsets: the node of the box (lo + local index per axis) that wraps onto
+    // the run's cell.
+    const int nb[3] = {box[1] - box[0] + 1, box[3] - box[2] + 1, box[5] - box[4] + 1};
+    for (const auto& r : runs)
+      for (std::uint32_t k = 0; k < r.count; ++k) {
+        ++hit[r.cell + k];
+        const std::size_t local = std::size_t(r.offset) + k, cell = r.cell + k;
+        ASSERT_LT(local, std::size_t(nb[0]) * std::size_t(nb[1]) * std::size_t(nb[2])) << "trial " << trial;
+        const int l[3] = {int(local % std::size_t(nb[0])),
+                          int(local / std::size_t(nb[0]) % std::size_t(nb[1])),
+                          int(local / (std::size_t(nb[0]) * std::size_t(nb[1])))};
+        const std::size_t at[3] = {cell % std::size_t(n[0]), cell / std::size_t(n[0]) % std::size_t(n[1]),
+                                   cell / (std::size_t(n[0]) * std::size_t(n[1]))};
+        for (int ax = 0; ax < 3; ++ax)
+          ASSERT_EQ(std::size_t(wrap(box[std::size_t(2 * ax)] + l[ax], n[std::size_t(ax)])), at[ax])
+              << "trial " << trial << " axis " << ax << " offset " << local;
+      }
     auto image = [&](double d, int ax) {
       return periodic[std::size_t(ax)] ? d - n[std::size_t(ax)] * std::round(d / n[std::size_t(ax)]) : d;
     };

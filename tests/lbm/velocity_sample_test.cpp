@@ -182,11 +182,15 @@ TEST(VelocitySample, ResetConsumesTheForceAfterTheCollisionUsedIt) {
 }
 
 // The masked moments of the vectorised spans (face cells through their class's links) against
-// macroscopic() cell by cell (populations() and its boundary rules), at both parities, with a
-// moving wall and periodic faces; every cell of the lattice masked.
+// macroscopic() cell by cell (populations() and its boundary rules), at both parities, with
+// periodic faces, moving walls on z and on x; every cell of the lattice masked.
 TEST(VelocitySample, MaskedMomentsEqualTheCellByCellMomentsOnEveryFace) {
-  for (const bool walls : {false, true}) {
-    Case c = make_case({14, 11, 9}, walls);
+  for (const int walls : {0, 1, 2}) { // periodic; walls on y and z; walls on every face
+    Case c = make_case({14, 11, 9}, walls > 0);
+    if (walls == 2) {
+      c.cfg.boundaries.faces[XMinus].type = c.cfg.boundaries.faces[XPlus].type = FaceType::Wall;
+      c.cfg.boundaries.faces[XMinus].velocity = {0.0, 0.02, -0.01};
+    }
     std::fill(c.mask.begin(), c.mask.end(), std::uint8_t(1));
     Lattice<double> lat(c.cfg);
     prepare(lat, c, 5);

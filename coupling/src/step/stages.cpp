@@ -13,6 +13,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <omp.h>
+#include <stdexcept>
 #include <thread>
 
 namespace lbmix::coupling {
@@ -124,6 +125,21 @@ void plan_supports(SystemState& s) {
   const std::array<bool, 3> periodic{s.box.periodic[0], s.box.periodic[1], s.box.periodic[2]};
   const int threads = omp_get_max_threads();
   const bool parallel = ns >= 16 && threads > 1;
+  // The marks of the last supports (or of the plan not adopted yet): kResetBit or cleared. A plan
+  // not adopted is `next` itself, replanned below: unmarked first.
+  std::uint8_t* mask = sup.mask.data();
+  const std::uint8_t old_mark = reset ? kResetBit : 0;
+  auto unmark = [&](std::size_t c0, std::size_t c1) {
+    for (const auto& r : marked.runs)
+      if (r.cell >= c0 && r.cell < c1)
+        for (std::uint32_t k = 0; k < r.count; ++k)
+          mask[r.cell + k] = old_mark;
+    for (const auto idx : marked.body_cells)
+      if (idx >= c0 && idx < c1)
+        mask[idx] = old_mark;
+  };
+  if (!reset)
+    for_slabs(lat, parallel, unmark);
   if (sup.thread_runs.size() < std::size_t(threads))
     sup.thread_runs.resize(std::size_t(threads));
   std::vector<std::size_t>& counts = sup.thread_counts;
@@ -137,23 +153,10 @@ void plan_supports(SystemState& s) {
     mine.clear();
     const std::size_t i0 = ns * t / T, i1 = ns * (t + 1) / T;
     for (std::size_t i = i0; i < i1; ++i) {
-      std::array<int, 6> b{};
-      for (int a = 0; a < 3; ++a) {
-        const double c = s.spheres.position[i][a], r = s.input_radius[i] + reach;
-        int lo = int(std::floor(c - r)), hi = int(std::ceil(c + r));
-        if (!s.box.periodic[a]) {
-          lo = std::max(lo, 0);
-          hi = std::min(hi, n[a] - 1);
-        } else if (hi - lo + 1 > n[a]) {
-          lo = 0;
-          hi = n[a] - 1;
-        }
-        b[2 * a] = lo;
-        b[2 * a + 1] = hi;
-      }
-      next.sphere_box[i] = b;
       const std::array<double, 3> c{s.spheres.position[i][0], s.spheres.position[i][1],
                                     s.spheres.position[i][2]};
+      const std::array<int, 6> b = support_box(n, periodic, c, s.input_radius[i] + reach);
+      next.sphere_box[i] = b;
       next.sphere_ball[i] = {c[0], c[1], c[2], sphere_support_bound(s, i)};
       support_runs(n, periodic, b, sphere_support(s, i, c), mine);
       next.run_begin[i + 1] = mine.size(); // local to the thread's runs until joined below
@@ -170,17 +173,10 @@ void plan_supports(SystemState& s) {
     for (std::size_t i = i0; i < i1; ++i)
       next.run_begin[i + 1] += counts[t];
   }
-  // The mask: the last supports to reset (or cleared), then the coming ones; each thread its slab.
-  std::uint8_t* mask = sup.mask.data();
-  const std::uint8_t old_mark = reset ? kResetBit : 0;
+  // The mask: the last supports to reset, then the coming ones; each thread its slab.
   for_slabs(lat, parallel, [&](std::size_t c0, std::size_t c1) {
-    for (const auto& r : marked.runs)
-      if (r.cell >= c0 && r.cell < c1)
-        for (std::uint32_t k = 0; k < r.count; ++k)
-          mask[r.cell + k] = old_mark;
-    for (const auto idx : marked.body_cells)
-      if (idx >= c0 && idx < c1)
-        mask[idx] = old_mark;
+    if (reset)
+      unmark(c0, c1);
     for (const auto& r : next.runs)
       if (r.cell >= c0 && r.cell < c1)
         for (std::uint32_t k = 0; k < r.count; ++k)
@@ -256,13 +252,13 @@ public:
       s.fluid->step();
       return;
     }
-    // u* = (sum c f + F_body)/rho at the coming supports, where the forcing will have reset the
+    // u* = (sum c f + F_body)/rho at the coming supports, where the step resets the last forcing's
     // force to the body force: the velocity the collision after this step produces (stages.hpp).
     ibm::pose_markers(s.bodies, s.markers);
     plan_supports(s);
     auto& mask = s.supports.mask;
     s.fluid->step({mask.data(), s.config.body_force, 1.0, kSupportBit, mask.data()});
-    s.supports.force_reset = true; // the step reset the last forcing's force after using it
+    s.supports.force_reset = s.fluid->config().with_force; // the step reset the last force
   }
 
 private:
@@ -572,6 +568,10 @@ private:
   static void measure_internal_momentum(SystemState& s) {
     const auto& lat = *s.fluid;
     const auto n = lat.size();
+    if (s.supports.sphere_box.size() != s.spheres.size())
+      throw std::logic_error(
+          "body_loads: the internal-fluid momentum needs the IB forcing's supports (a stage "
+          "list with the ib_forcing stage before body_loads)");
     s.prev_internal_p.swap(s.internal_p);
     s.prev_internal_l.swap(s.internal_l);
     const std::ptrdiff_t count = std::ptrdiff_t(s.spheres.size());
@@ -583,7 +583,7 @@ private:
       const double a = s.spheres.radius[i];
       const int nbx = sb[1] - sb[0] + 1, nby = sb[3] - sb[2] + 1;
       Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
-      // Over the ball's runs (which hold every cell with phi > 0), in z, y, x order as a box would.
+      // Over the support's runs (which hold every cell with phi > 0), in z, y, x order as a box would.
       // Only the part of a run within a + 1/2 of the centre (plus a cell each side) can have
       // phi > 0: the same cells, in the same order, as the whole run would give.
       const double reach = a + 0.5;

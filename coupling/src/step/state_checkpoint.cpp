@@ -152,7 +152,7 @@ void load_state(const CheckpointReader& r, SystemState& s) {
   if (boxes.size() % 6 != 0 || balls.size() % 4 != 0 || boxes.size() / 6 != balls.size() / 4)
     throw InputError("checkpoint arrays 'supports/sphere_box' and 'supports/sphere_ball' are not one box and "
                      "one ball per sphere");
-  if (boxes.size() / 6 != s.spheres.size())
+  if (!boxes.empty() && boxes.size() / 6 != s.spheres.size()) // (none: no forcing planned yet)
     throw InputError(
         fmt::format("checkpoint array 'supports/sphere_box' holds {} boxes; this case has {} spheres",
                     boxes.size() / 6, s.spheres.size()));

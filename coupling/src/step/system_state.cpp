@@ -162,6 +162,24 @@ void support_runs(const std::array<int, 3>& n, const std::array<bool, 3>& period
   }
 }
 
+std::array<int, 6> support_box(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                               const std::array<double, 3>& centre, double r) {
+  std::array<int, 6> b{};
+  for (int a = 0; a < 3; ++a) {
+    int lo = int(std::floor(centre[std::size_t(a)] - r)), hi = int(std::ceil(centre[std::size_t(a)] + r));
+    if (!periodic[std::size_t(a)]) {
+      lo = std::max(lo, 0);
+      hi = std::min(hi, n[std::size_t(a)] - 1);
+    } else if (hi - lo + 1 >= n[std::size_t(a)]) {
+      lo = 0;
+      hi = n[std::size_t(a)] - 1;
+    }
+    b[std::size_t(2 * a)] = lo;
+    b[std::size_t(2 * a + 1)] = hi;
+  }
+  return b;
+}
+
 SupportShape sphere_support(const SystemState& s, std::size_t i, const std::array<double, 3>& centre) {
   SupportShape sh;
   sh.centre = centre;

@@ -13,14 +13,15 @@
 //                      u* = (sum c f + F_body)/rho (its post-collision momentum), at the support cells
 //                      plane by plane while the planes are in cache (lbm::Lattice::VelocitySample),
 //                      and resets the IB part of the force in the last supports row by row once the
-//                      collision has used it (VelocitySample::reset).
+//                      collision has used it (VelocitySample::reset): a forcing's force acts in the
+//                      one fluid step after it (a stage list with two fluid stages before a forcing
+//                      runs the second with the body force alone).
 //   2. ib_forcing      reads: u* in the coming supports, body poses and velocities, last step's
 //                      supports; writes: force density (body force + IB force in the supports),
 //                      velocity in the supports, marker forces, supports, no-slip error
 //                      The planned supports become the current ones (without the fluid stage before
 //                      it, it plans, resets the last supports' force and samples u* itself: the same
-//                      values); the
-//                      markers of every body are driven to the rigid surface velocity by
+//                      values); the markers of every body are driven to the rigid surface velocity by
 //                      multi-direct forcing (ibm::direct_forcing for the impeller, then each sphere on
 //                      its own dense block, ibm/block_forcing.hpp; response 1/rho).
 //                      Driving u* rather than the collision's own velocity (half the force, response

@@ -123,9 +123,10 @@ struct IbBodyInfo {
 };
 
 // Cells whose velocity the IB reads in a step and where its force lives (reset next step).
-// Spheres: the nodes within h per axis of a point on the sphere of radius a_g around the centre (h
+// Spheres: the nodes within h per axis of a point of the ball of radius a_g around the centre (h
 // the kernel's half width: every stencil node of a marker on the radius a_g, whatever its place on
-// that sphere) and the nodes within a + 1/2 of the centre (where the internal-fluid weight
+// that sphere; the ball's inner points add only nodes the next set holds anyway for a_g < a + 1/2)
+// and the nodes within a + 1/2 of the centre (where the internal-fluid weight
 // phi = clamp(a + 1/2 - r, 0, 1) is not zero), inside the support box (the sphere, the kernel's half
 // width and one node per axis, which is the dense block of its forcing); stored as row runs
 // (SupportShape). `sphere_ball` bounds it: the ball of radius max(a + 1/2, a_g + h sqrt(3)). Other
@@ -155,14 +156,21 @@ struct IbSupports : IbSupportCells {
 
 // A sphere's support (IbSupportCells) around `centre`: the nodes within `ball_radius` of it, and,
 // for a surface_radius > 0, the nodes x whose cube [x - reach, x + reach]^3 reaches within
-// surface_radius of it (the sum of that sphere and the cube: every node within `reach` per axis of
-// a point on the sphere). Per row both are chords about the centre, so their union is the longer.
+// surface_radius of it (the sum of that ball and the cube: every node within `reach` per axis of a
+// point of the ball, the markers' sphere included). Per row both are chords about the centre, so
+// their union is the longer.
 struct SupportShape {
   std::array<double, 3> centre{0.0, 0.0, 0.0};
   double ball_radius = 0.0;
   double surface_radius = 0.0;
   double reach = 0.0;
 };
+
+// The support box of a sphere at `centre`: [floor(c - r), ceil(c + r)] per axis, clamped to the
+// lattice on a wall axis, and the whole axis [0, n) on a periodic axis it would cover at least
+// once (support_runs and the block forcing take such a box as starting at 0).
+std::array<int, 6> support_box(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                               const std::array<double, 3>& centre, double r);
 
 // Appends the row runs of `shape` inside `box` to `out` (see IbSupports), in z, y, x order;
 // distances by the minimum image along a periodic axis the box spans whole.
@@ -239,7 +247,8 @@ void update_velocity_field(SystemState& s);
 
 // Sphere i's support shape (IbSupportCells) around `centre` (the centre it is planned at), with a
 // margin of 1e-9 against the rounding of the markers' poses; and the radius of the ball that
-// bounds it (IbSupportCells::sphere_ball).
+// bounds it up to those margins (IbSupportCells::sphere_ball; the overlap test of the forcing's
+// waits adds a cell to it).
 SupportShape sphere_support(const SystemState& s, std::size_t i, const std::array<double, 3>& centre);
 double sphere_support_bound(const SystemState& s, std::size_t i);
 
