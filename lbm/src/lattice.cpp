@@ -212,11 +212,11 @@ Lattice<Real>::Lattice(const LatticeConfig& cfg) : cfg_(cfg) {
       force_[a] = AlignedBuffer<Real>(n_);
   }
   first_touch();
-  // The odd-time read links of the face cells by class (sample_row), for lattices at least 3
-  // cells along every axis (thinner ones sample their face cells one by one).
+  // The odd-time links by class of cell (the neighbour step, and sample_row's face cells), for
+  // lattices at least 3 cells along every axis (thinner ones take them cell by cell).
   if (nx_ >= 3 && ny_ >= 3 && nz_ >= 3) {
     const Geometry geo = make_geometry<Real>(cfg_, stride_);
-    face_links_.resize(27);
+    links_.resize(27);
     const int n[3] = {cfg_.size[0], cfg_.size[1], cfg_.size[2]};
     for (int k = 0; k < 27; ++k) {
       int p[3];
@@ -224,10 +224,13 @@ Lattice<Real>::Lattice(const LatticeConfig& cfg) : cfg_(cfg) {
         p[a] = q % 3 == 0 ? 0 : q % 3 == 1 ? 1 : n[a] - 1; // a representative of the class
       const std::ptrdiff_t at =
           std::ptrdiff_t(index(std::size_t(p[0]), std::size_t(p[1]), std::size_t(p[2])));
+      CellLinks& l = links_[std::size_t(k)];
       for (int i = 0; i < Q; ++i) {
-        const Link r = geo.read(p, i);
-        face_links_[std::size_t(k)].offset[i] = r.offset - at;
-        face_links_[std::size_t(k)].add[i] = Real(r.add);
+        const Link r = geo.read(p, i), w = geo.write(p, i);
+        l.read[i] = r.offset - at;
+        l.read_add[i] = Real(r.add);
+        l.write[i] = w.offset - at;
+        l.write_add[i] = Real(w.add);
       }
     }
   }
@@ -317,36 +320,8 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   const std::ptrdiff_t prefetch = std::ptrdiff_t(cfg_.prefetch_bytes) / std::ptrdiff_t(sizeof(Real));
   // The neighbour step's link patterns (offsets relative to the segment's first cell, wall terms)
   // depend on a row only through its class along y and z (first, interior, last) and on the x
-  // segment (first cell, interior, last cell): 9 x 3 patterns, computed once per step instead of
-  // three per row. Lattices thinner than 3 cells along an axis compute them per row.
-  struct RowLinks {
-    std::ptrdiff_t so[3][Q], wo[3][Q];
-    Real sa[3][Q], wa[3][Q];
-  };
-  auto row_class = [](int v, int n) { return v == 0 ? 0 : v == n - 1 ? 2 : 1; };
-  std::array<RowLinks, 9> links{};
-  const std::array<RowLinks, 9>* table = nullptr;
-  if (!even && nx >= 3 && ny >= 3 && nz >= 3) {
-    const int rep[3] = {0, 1, -1}; // a representative of each class (-1: the last)
-    for (int cz = 0; cz < 3; ++cz)
-      for (int cy = 0; cy < 3; ++cy) {
-        const int y = rep[cy] < 0 ? ny - 1 : rep[cy], z = rep[cz] < 0 ? nz - 1 : rep[cz];
-        const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
-        const int xs[3] = {0, 1, nx - 1};
-        RowLinks& t = links[std::size_t(cy + 3 * cz)];
-        for (int k = 0; k < 3; ++k) {
-          const int p[3] = {xs[k], y, z};
-          for (int i = 0; i < Q; ++i) {
-            const Link r = geo.read(p, i), w = geo.write(p, i);
-            t.so[k][i] = r.offset - row - xs[k];
-            t.wo[k][i] = w.offset - row - xs[k];
-            t.sa[k][i] = Real(r.add);
-            t.wa[k][i] = Real(w.add);
-          }
-        }
-      }
-    table = &links;
-  }
+  // segment (first cell, interior, last cell): the lattice's 27 classes (links_). Lattices thinner
+  // than 3 cells along an axis compute them per row.
   auto row_step = [&](int y, int z) {
     const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
     const Real* rfx = Force ? fx + row : nullptr;
@@ -370,12 +345,13 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     }
     // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
     // interior cells share one link pattern per row; rows of the same class share the patterns.
-    if (table) {
-      const RowLinks& t = (*table)[std::size_t(row_class(y, ny) + 3 * row_class(z, nz))];
+    if (!links_.empty()) {
+      const CellLinks* t = &links_[row_links(y, z)];
       const std::ptrdiff_t x0[3] = {0, 1, nx - 1}, x1[3] = {1, nx - 1, nx};
       for (int k = 0; k < 3; ++k)
-        collide_segment<Real, Op, Force, StoreU>(f + row, t.so[k], t.sa[k], t.wo[k], t.wa[k], x0[k], x1[k],
-                                                 rfx, rfy, rfz, rux, ruy, ruz, params, prefetch);
+        collide_segment<Real, Op, Force, StoreU>(f + row, t[k].read, t[k].read_add, t[k].write,
+                                                 t[k].write_add, x0[k], x1[k], rfx, rfy, rfz, rux, ruy, ruz,
+                                                 params, prefetch);
       return;
     }
     auto segment = [&](int x0, int x1) {
@@ -641,11 +617,11 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   // Face cells (odd time) take their class's links, with the wall terms added as populations_at
   // adds them: f[c + offset_i] + add_i.
   const Real* fd = f_.data();
-  auto span_with = [&]<bool ConstF, bool Links>(std::size_t idx, std::size_t len, const FaceLinks* links) {
+  auto span_with = [&]<bool ConstF, bool Links>(std::size_t idx, std::size_t len, const CellLinks* links) {
     const Real* Fx = ConstF ? nullptr : force_[0].data();
     const Real* Fy = ConstF ? nullptr : force_[1].data();
     const Real* Fz = ConstF ? nullptr : force_[2].data();
-    const std::ptrdiff_t* off = Links ? links->offset : slot;
+    const std::ptrdiff_t* off = Links ? links->read : slot;
     const std::size_t end = idx + len;
 #pragma omp simd
     for (std::size_t c = idx; c < end; ++c) {
@@ -653,7 +629,7 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       detail::moment_sums_of<Real>(
           [&](int i) __attribute__((always_inline)) {
             if constexpr (Links)
-              return fd[std::ptrdiff_t(c) + off[i]] + links->add[i];
+              return fd[std::ptrdiff_t(c) + off[i]] + links->read_add[i];
             else
               return fd[std::ptrdiff_t(c) + off[i]];
           },
@@ -683,7 +659,7 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       uz[c] = u2;
     }
   };
-  auto span = [&](std::size_t idx, std::size_t len, const FaceLinks* links = nullptr) {
+  auto span = [&](std::size_t idx, std::size_t len, const CellLinks* links = nullptr) {
     if (const_force) {
       if (links)
         span_with.template operator()<true, true>(idx, len, links);
@@ -698,8 +674,7 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   };
   const std::size_t row = index(0, y, z);
   const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
-  auto row_class = [](int v, int n) { return v == 0 ? 0 : v == n - 1 ? 2 : 1; };
-  const std::size_t row_links = std::size_t(3 * row_class(y, ny) + 9 * row_class(z, nz));
+  const CellLinks* links = links_.empty() ? nullptr : &links_[row_links(y, z)];
   std::size_t x = 0;
   while (x < nx_) {
     if (!(mask[row + x] & bits)) {
@@ -709,7 +684,7 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     std::size_t x1 = x;
     while (x1 < nx_ && (mask[row + x1] & bits))
       ++x1;
-    if (!interior_row && face_links_.empty()) {
+    if (!interior_row && !links) {
       for (; x < x1; ++x)
         cell(row + x);
       continue;
@@ -719,15 +694,15 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     const std::size_t lo = even ? x : std::max<std::size_t>(x, 1);
     const std::size_t hi = even ? x1 : std::min(x1, nx_ - 1);
     auto face = [&](std::size_t c) {
-      if (face_links_.empty())
+      if (!links)
         cell(row + c);
       else
-        span(row + c, 1, &face_links_[(c == 0 ? 0 : c + 1 == nx_ ? 2 : 1) + row_links]);
+        span(row + c, 1, &links[c == 0 ? 0 : c + 1 == nx_ ? 2 : 1]);
     };
     for (std::size_t c = x; c < lo; ++c)
       face(c);
     if (lo < hi)
-      span(row + lo, hi - lo, interior_row ? nullptr : &face_links_[1 + row_links]);
+      span(row + lo, hi - lo, interior_row ? nullptr : &links[1]);
     for (std::size_t c = std::max(hi, lo); c < x1; ++c)
       face(c);
     x = x1;

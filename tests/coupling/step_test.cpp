@@ -29,6 +29,27 @@ SuspensionConfig periodic(int n, double tau = 1.0) {
   return c;
 }
 
+// Uniform numbers in [0, 1) from a fixed LCG: the same cases on every platform.
+struct Lcg {
+  std::uint64_t seed;
+  double operator()() {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return double(seed >> 11) * 0x1.0p-53;
+  }
+};
+
+// A rod of 9 markers 4 long along y about (12, 12, 12), rotating about z at `omega`.
+BodyInit rotating_paddle(double omega) {
+  BodyInit paddle;
+  paddle.name = "paddle";
+  for (int k = -4; k <= 4; ++k)
+    paddle.markers.add({0.0, 0.5 * k, 0.0}, 0.5);
+  paddle.kinematics = BodyKinematics::Rotating;
+  paddle.centre = {12.0, 12.0, 12.0};
+  paddle.angular_velocity = {0.0, 0.0, omega};
+  return paddle;
+}
+
 TEST(TimeStep, StagesRunInTheDocumentedOrderAndAreListed) {
   auto state = make_state(periodic(16), {});
   auto step = make_coupled_step(state);
@@ -134,13 +155,7 @@ TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
     sp.radius = sp.input_radius = 3.0;
     sp.density = 1.5;
   }
-  BodyInit paddle;
-  paddle.name = "paddle";
-  for (int k = -4; k <= 4; ++k)
-    paddle.markers.add({0.0, 0.5 * k, 0.0}, 0.5); // x = 12 at t = 0: 3.2 from the first sphere's centre
-  paddle.kinematics = BodyKinematics::Rotating;
-  paddle.centre = {12.0, 12.0, 12.0};
-  paddle.angular_velocity = {0.0, 0.0, 0.004};
+  const BodyInit paddle = rotating_paddle(0.004); // x = 12 at t = 0: 3.2 from the first sphere's centre
   auto a = make_state(c, spheres, {paddle});
   auto b = make_state(c, spheres, {paddle});
   auto step_a = make_coupled_step(a);
@@ -176,13 +191,7 @@ TEST(IbForcing, TheMaskMarksExactlyTheSupportsInAnyStageOrder) {
   }
   spheres[0].motion = SphereMotion::Driven;
   spheres[0].velocity = {0.15, 0.07, 0.0};
-  BodyInit paddle;
-  paddle.name = "paddle";
-  for (int k = -4; k <= 4; ++k)
-    paddle.markers.add({0.0, 0.5 * k, 0.0}, 0.5);
-  paddle.kinematics = BodyKinematics::Rotating;
-  paddle.centre = {12.0, 12.0, 12.0};
-  paddle.angular_velocity = {0.0, 0.0, 0.05};
+  const BodyInit paddle = rotating_paddle(0.05);
   for (int order = 0; order < 4; ++order) {
     auto st = make_state(c, spheres, {paddle});
     TimeStep step;
@@ -240,11 +249,7 @@ TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
   auto c = periodic(64, 0.8);
   c.gravity = {0.0, 0.0, -2e-5};
   std::vector<SphereInit> spheres;
-  std::uint64_t seed = 12345;
-  auto uniform = [&] { // a fixed LCG: the same spheres on every platform
-    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    return double(seed >> 11) * 0x1.0p-53;
-  };
+  Lcg uniform{12345};
   while (spheres.size() < 150) {
     SphereInit sp;
     sp.position = {64.0 * uniform(), 64.0 * uniform(), 64.0 * uniform()};
@@ -291,11 +296,7 @@ TEST(SupportRuns, EmitEveryCellOfTheShapeInTheBoxOnceAndNoOtherAlsoWhenTheBoxSpa
   // with short axes (support boxes that span a whole axis, clamped to it), centres and radii from a
   // fixed LCG. A row whose chord holds no cell centre emitted the whole row when the box spanned
   // the x axis.
-  std::uint64_t seed = 99;
-  auto uniform = [&] {
-    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    return double(seed >> 11) * 0x1.0p-53;
-  };
+  Lcg uniform{99};
   for (int trial = 0; trial < 400; ++trial) {
     const std::array<int, 3> n{4 + int(20 * uniform()), 4 + int(60 * uniform()), 4 + int(20 * uniform())};
     const std::array<bool, 3> periodic{true, uniform() < 0.7, uniform() < 0.7};
@@ -379,11 +380,7 @@ TEST(SupportRuns, HoldEveryStencilNodeOfASpheresMarkersAndEveryCellOfItsInternal
   // Spheres at random sub-cell centres and orientations in a periodic box: every node of every
   // marker's stencil (the Roma and Peskin kernels) and every cell within a + 1/2 of the centre lie
   // in the sphere's support runs, and the runs are fewer cells than the bounding ball.
-  std::uint64_t seed = 5;
-  auto uniform = [&] {
-    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-    return double(seed >> 11) * 0x1.0p-53;
-  };
+  Lcg uniform{5};
   for (const ibm::Kernel kernel : {ibm::Kernel::Roma3, ibm::Kernel::Peskin4}) {
     for (int trial = 0; trial < 12; ++trial) {
       auto cfg = periodic(48);

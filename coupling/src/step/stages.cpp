@@ -45,38 +45,6 @@ ibm::GridView<double> grid_view(lbm::Lattice<double>& lat) {
   return g;
 }
 
-// Index of the node (x, y, z) of an unwrapped support box, wrapped onto the lattice (boxes are
-// clamped on walled axes, so only periodic axes ever wrap).
-std::size_t wrapped_index(const lbm::Lattice<double>& lat, int x, int y, int z) {
-  const auto n = lat.size();
-  return lat.index((x % n[0] + n[0]) % n[0], (y % n[1] + n[1]) % n[1], (z % n[2] + n[2]) % n[2]);
-}
-
-template <class Fn>
-void for_box(const lbm::Lattice<double>& lat, const std::array<int, 6>& b, Fn&& fn) {
-  for (int z = b[4]; z <= b[5]; ++z)
-    for (int y = b[2]; y <= b[3]; ++y)
-      for (int x = b[0]; x <= b[1]; ++x)
-        fn(wrapped_index(lat, x, y, z));
-}
-
-// The same box as contiguous runs of cells [first, first + count) (rows split where they cross a
-// periodic x face): fn(first, count). One modulo per row instead of three per cell.
-template <class Fn>
-void for_box_rows(const lbm::Lattice<double>& lat, const std::array<int, 6>& b, Fn&& fn) {
-  const auto n = lat.size();
-  const auto wrap = [](int i, int m) { return (i % m + m) % m; };
-  const int x0 = wrap(b[0], n[0]), len = b[1] - b[0] + 1;
-  for (int z = b[4]; z <= b[5]; ++z)
-    for (int y = b[2]; y <= b[3]; ++y) {
-      const std::size_t row = lat.index(0, wrap(y, n[1]), wrap(z, n[2]));
-      const int first_len = std::min(len, n[0] - x0);
-      fn(row + std::size_t(x0), std::size_t(first_len));
-      if (first_len < len)
-        fn(row, std::size_t(len - first_len));
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 // Supports of the IB forcing (IbSupports). The fluid stage plans the coming forcing's supports
 // before its step, so that the step itself can sample u* there (lbm::Lattice::VelocitySample) and

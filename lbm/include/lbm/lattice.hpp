@@ -142,13 +142,19 @@ private:
   LatticeConfig cfg_;
   std::size_t nx_, ny_, nz_, n_;
   std::size_t stride_; // distance between two direction arrays (padded)
-  // Odd-time read links of a cell relative to its index, per class of cell (x, y, z each: first,
-  // interior, last; index cx + 3 cy + 9 cz): offsets into the populations and wall terms.
-  struct FaceLinks {
-    std::ptrdiff_t offset[d3q19::Q];
-    Real add[d3q19::Q];
+  // Odd-time links of a cell relative to its index, per class of cell (x, y, z each: first,
+  // interior, last; index cx + 3 cy + 9 cz): where the neighbour step reads and writes each
+  // population, with the wall terms. Empty for lattices thinner than 3 cells along an axis.
+  struct CellLinks {
+    std::ptrdiff_t read[d3q19::Q], write[d3q19::Q];
+    Real read_add[d3q19::Q], write_add[d3q19::Q];
   };
-  std::vector<FaceLinks> face_links_;
+  std::vector<CellLinks> links_;
+  // The classes of row (y, z): the first of its three (x first, interior, last) in links_.
+  std::size_t row_links(int y, int z) const {
+    auto cls = [](std::size_t v, std::size_t n) { return v == 0 ? 0 : v + 1 == n ? 2 : 1; };
+    return 3 * cls(std::size_t(y), ny_) + 9 * cls(std::size_t(z), nz_);
+  }
   AlignedBuffer<Real> f_;
   std::array<AlignedBuffer<Real>, 3> velocity_;
   std::array<AlignedBuffer<Real>, 3> force_;
