@@ -571,6 +571,24 @@ void Lattice<Real>::sample_all(bool even, const std::uint8_t* mask, std::uint8_t
       sample_row(y, z, even, mask, bits, force_weight, const_force, rho, ux, uy, uz);
 }
 
+namespace {
+// Eight cells' values as one vector (GCC's vector extensions; any target), and a lane mask.
+template <class Real>
+struct Cells8;
+template <>
+struct Cells8<double> {
+  typedef double V __attribute__((vector_size(64)));
+  typedef std::int64_t M __attribute__((vector_size(64)));
+  using I = std::int64_t;
+};
+template <>
+struct Cells8<float> {
+  typedef float V __attribute__((vector_size(32)));
+  typedef std::int32_t M __attribute__((vector_size(32)));
+  using I = std::int32_t;
+};
+} // namespace
+
 template <class Real>
 void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask, std::uint8_t bits,
                                double force_weight, const std::array<double, 3>* const_force, Real* rho,
@@ -659,6 +677,61 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       uz[c] = u2;
     }
   };
+  // Eight consecutive cells from idx as one vector of cells: the sums and operations of span_with
+  // per lane; stored where the cell's mask byte has one of `bits`.
+  using V8 = typename Cells8<Real>::V;
+  using M8 = typename Cells8<Real>::M;
+  using I = typename Cells8<Real>::I;
+  static_assert(sizeof(V8) == 8 * sizeof(Real) && sizeof(M8) == sizeof(V8));
+  auto load8 = [](const Real* p) {
+    V8 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  auto store8 = [&](Real* p, const M8& keep, V8 v) {
+    v = keep ? v : load8(p);
+    std::memcpy(p, &v, sizeof v);
+  };
+  auto chunk_with = [&]<bool ConstF, bool Links>(std::size_t idx, const std::uint8_t* m,
+                                                 const CellLinks* links) {
+    const std::ptrdiff_t* off = Links ? links->read : slot;
+    V8 r = {}, jx = {}, jy = {}, jz = {};
+#pragma GCC unroll 19
+    for (int i = 0; i < Q; ++i) {
+      V8 p = load8(fd + std::ptrdiff_t(idx) + off[i]);
+      if constexpr (Links)
+        p += links->read_add[i];
+      r += p;
+      detail::add_scaled(d3q19::c[i][0], jx, p);
+      detail::add_scaled(d3q19::c[i][1], jy, p);
+      detail::add_scaled(d3q19::c[i][2], jz, p);
+    }
+    V8 fx = {}, fy = {}, fz = {};
+    if (ConstF) {
+      fx += cf[0];
+      fy += cf[1];
+      fz += cf[2];
+    } else if (force) {
+      fx = load8(force_[0].data() + idx);
+      fy = load8(force_[1].data() + idx);
+      fz = load8(force_[2].data() + idx);
+    }
+    const V8 inv = Real(1) / r;
+    V8 u0 = (jx + Real(0.5) * fx) * inv, u1 = (jy + Real(0.5) * fy) * inv, u2 = (jz + Real(0.5) * fz) * inv;
+    if (force && extra != Real(0)) {
+      u0 += extra * fx / r;
+      u1 += extra * fy / r;
+      u2 += extra * fz / r;
+    }
+    M8 keep;
+    for (int k = 0; k < 8; ++k)
+      keep[k] = (m[k] & bits) ? I(-1) : I(0);
+    if (rho)
+      store8(rho + idx, keep, r);
+    store8(ux + idx, keep, u0);
+    store8(uy + idx, keep, u1);
+    store8(uz + idx, keep, u2);
+  };
   auto span = [&](std::size_t idx, std::size_t len, const CellLinks* links = nullptr) {
     if (const_force) {
       if (links)
@@ -675,6 +748,38 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   const std::size_t row = index(0, y, z);
   const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
   const CellLinks* links = links_.empty() ? nullptr : &links_[row_links(y, z)];
+  // Rows of at least 8 cells with the links of their interior: in chunks of 8 consecutive cells,
+  // every chunk that holds a sampled cell computed whole as one vector of cells (per cell the sums
+  // and the operations of the span, so the same bits), its sampled cells stored (the others keep
+  // their values); the last chunk ends at the row's last such cell, overlapping the one before
+  // (whose cells it computes again, to the same values). At odd time the x face cells after.
+  const std::size_t lo_all = even ? 0 : 1, hi_all = even ? nx_ : nx_ - 1;
+  if ((interior_row || links) && hi_all >= lo_all + 8) {
+    const CellLinks* body = interior_row ? nullptr : &links[1];
+    const std::uint64_t any = 0x0101010101010101ull * bits;
+    for (std::size_t x0 = lo_all; x0 < hi_all; x0 += 8) {
+      const std::size_t c0 = std::min(x0, hi_all - 8);
+      std::uint64_t mb;
+      std::memcpy(&mb, mask + row + c0, 8);
+      if (!(mb & any))
+        continue;
+      if (const_force)
+        body ? chunk_with.template operator()<true, true>(row + c0, mask + row + c0, body)
+             : chunk_with.template operator()<true, false>(row + c0, mask + row + c0, nullptr);
+      else
+        body ? chunk_with.template operator()<false, true>(row + c0, mask + row + c0, body)
+             : chunk_with.template operator()<false, false>(row + c0, mask + row + c0, nullptr);
+    }
+    if (!even)
+      for (const std::size_t c : {std::size_t(0), nx_ - 1})
+        if (mask[row + c] & bits) {
+          if (!links)
+            cell(row + c);
+          else
+            span(row + c, 1, &links[c == 0 ? 0 : 2]);
+        }
+    return;
+  }
   std::size_t x = 0;
   while (x < nx_) {
     if (!(mask[row + x] & bits)) {

@@ -184,30 +184,58 @@ TEST(VelocitySample, ResetConsumesTheForceAfterTheCollisionUsedIt) {
 // The masked moments of the vectorised spans (face cells through their class's links) against
 // macroscopic() cell by cell (populations() and its boundary rules), at both parities, with
 // periodic faces, moving walls on z and on x; every cell of the lattice masked.
-TEST(VelocitySample, MaskedMomentsEqualTheCellByCellMomentsOnEveryFace) {
-  for (const int walls : {0, 1, 2}) { // periodic; walls on y and z; walls on every face
-    Case c = make_case({14, 11, 9}, walls > 0);
-    if (walls == 2) {
-      c.cfg.boundaries.faces[XMinus].type = c.cfg.boundaries.faces[XPlus].type = FaceType::Wall;
-      c.cfg.boundaries.faces[XMinus].velocity = {0.0, 0.02, -0.01};
-    }
-    std::fill(c.mask.begin(), c.mask.end(), std::uint8_t(1));
-    Lattice<double> lat(c.cfg);
-    prepare(lat, c, 5);
-    std::vector<double> u[3];
-    for (auto& v : u)
-      v.assign(lat.cells(), 0.0);
-    for (int s = 0; s < 3; ++s) {
-      lat.compute_macroscopic(nullptr, u[0].data(), u[1].data(), u[2].data(), c.mask.data(), 0.5);
+// The masked moments of every cell (density too) against macroscopic(), in double and float, at
+// both parities: periodic faces, walls on y and z, walls on every face; rows of 14, 9 and 17 cells
+// (the sampling takes rows of at least 8 interior cells in chunks of 8, the last chunk overlapping
+// the one before, and shorter rows cell by cell).
+template <class Real>
+void expect_masked_moments_equal(const std::array<int, 3>& n, int walls) {
+  Case c = make_case(n, walls > 0);
+  if (walls == 2) {
+    c.cfg.boundaries.faces[XMinus].type = c.cfg.boundaries.faces[XPlus].type = FaceType::Wall;
+    c.cfg.boundaries.faces[XMinus].velocity = {0.0, 0.02, -0.01};
+  }
+  std::fill(c.mask.begin(), c.mask.end(), std::uint8_t(1));
+  Lattice<Real> lat(c.cfg);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.02, 0.02), r(0.98, 1.02), fr(-1e-4, 1e-4);
+  for (std::size_t idx = 0; idx < lat.cells(); ++idx)
+    for (int a = 0; a < 3; ++a)
+      lat.force(a)[idx] = Real(fr(rng));
+  std::vector<Macroscopic<Real>> m0(lat.cells());
+  for (auto& v : m0)
+    v = {Real(r(rng)), {Real(u(rng)), Real(u(rng)), Real(u(rng))}};
+  lat.initialise([&](int x, int y, int z) { return m0[lat.index(x, y, z)]; });
+  std::vector<Real> v[4];
+  for (auto& a : v)
+    a.assign(lat.cells(), Real(0));
+  for (int s = 0; s < 3; ++s) {
+    // Weight 1/2: macroscopic()'s velocity; weight 1: plus F/(2 rho), as the sampling adds it.
+    for (const double weight : {0.5, 1.0}) {
+      lat.compute_macroscopic(v[3].data(), v[0].data(), v[1].data(), v[2].data(), c.mask.data(), weight);
       for (std::size_t idx = 0; idx < lat.cells(); ++idx) {
         const auto m = lat.macroscopic(idx);
-        for (int a = 0; a < 3; ++a)
-          ASSERT_EQ(std::memcmp(&u[a][idx], &m.u[a], sizeof(double)), 0)
-              << "cell " << idx << " axis " << a << " after " << s << " steps, walls " << walls;
+        ASSERT_EQ(std::memcmp(&v[3][idx], &m.rho, sizeof(Real)), 0)
+            << "density, cell " << idx << " after " << s << " steps, walls " << walls << ", nx " << n[0];
+        for (int a = 0; a < 3; ++a) {
+          const Real expected = weight == 0.5 ? m.u[a] : Real(m.u[a] + Real(0.5) * lat.force(a)[idx] / m.rho);
+          ASSERT_EQ(std::memcmp(&v[a][idx], &expected, sizeof(Real)), 0)
+              << "cell " << idx << " axis " << a << " after " << s << " steps, walls " << walls << ", nx "
+              << n[0] << ", weight " << weight;
+        }
       }
-      lat.step();
     }
+    lat.step();
   }
+}
+
+TEST(VelocitySample, MaskedMomentsEqualTheCellByCellMomentsOnEveryFace) {
+  for (const int walls : {0, 1, 2}) // periodic; walls on y and z; walls on every face
+    for (const auto& n :
+         {std::array<int, 3>{14, 11, 9}, std::array<int, 3>{9, 10, 8}, std::array<int, 3>{17, 9, 8}}) {
+      expect_masked_moments_equal<double>(n, walls);
+      expect_masked_moments_equal<float>(n, walls);
+    }
 }
 
 TEST(VelocitySample, NeedsAMask) {
