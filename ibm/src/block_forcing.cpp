@@ -20,14 +20,22 @@ inline int wrap(int i, int n) {
 // vector loop (KernelTraits::weights, the values axis_stencil starts from, with the same
 // operations in each lane); axis_stencil itself is taken only where a wall drops a node, the one
 // case in which it changes them (a periodic axis only wraps the nodes, done below).
+// With `rows` (forcing_k), a marker whose stencil needs no wall, wrap or clamp on any axis (the
+// common case: `plain`) gets its row weights and row starts (s.w3, s.i3, sized by the caller)
+// here directly, the values forcing_k's general construction gives it; the others get the
+// block-local nodes (s.first) for that construction. Returns the number of plain markers.
 template <Kernel K>
-void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic, double inv_h,
-                    const GridBlock& b, const MarkerSet& m, std::size_t first, std::size_t last,
+std::size_t block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic, double inv_h,
+                    const GridBlock& b, const MarkerSet& m, std::size_t first, std::size_t last, bool rows,
                     BlockForcingScratch& s) {
   constexpr int W = KernelTraits<K>::width;
+  constexpr int W2 = W * W;
   const std::size_t count = last - first;
+  const std::size_t nx = std::size_t(b.n[0]), nxy = nx * std::size_t(b.n[1]);
   s.w.resize(count * 3 * W);
   s.first.resize(count * 3 * W);
+  s.plain.assign(count, 0);
+  std::size_t plain_count = 0;
   if constexpr (KernelTraits<K>::vector_weights) {
     s.lo.resize(count * 3);
     s.wv.resize(count * 3 * W);
@@ -54,7 +62,39 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
       }
     }
   }
-  for (std::size_t l = 0; l < count; ++l)
+  for (std::size_t l = 0; l < count; ++l) {
+    if constexpr (KernelTraits<K>::vector_weights)
+      if (rows) {
+        int li0[3];
+        bool plain = true;
+        for (int a = 0; a < 3; ++a) {
+          const int lo = s.lo[std::size_t(a) * count + l];
+          li0[a] = lo - b.lo[a];
+          plain = plain && (periodic[a] || (lo >= 0 && lo + W <= grid_n[a])) &&
+                  !(periodic[a] && b.n[a] == grid_n[a]) && li0[a] >= 0 && li0[a] + W <= b.n[a];
+        }
+        if (plain) {
+          double wa[3 * W]; // in registers (the stores below could alias the scratch)
+          for (int a = 0; a < 3; ++a)
+            for (int k = 0; k < W; ++k)
+              wa[a * W + k] = s.wv[(std::size_t(a) * W + std::size_t(k)) * count + l];
+          std::copy(wa, wa + 3 * W, &s.w[l * 3 * W]);
+          double* wl = &s.w3[l * (W2 + W)];
+          std::uint32_t* il = &s.i3[l * W2];
+          for (int kx = 0; kx < W; ++kx)
+            wl[W2 + kx] = wa[kx];
+          const std::uint32_t i0 = std::uint32_t(std::size_t(li0[2]) * nxy + std::size_t(li0[1]) * nx +
+                                                 std::size_t(li0[0]));
+          for (int kz = 0; kz < W; ++kz)
+            for (int ky = 0; ky < W; ++ky) {
+              wl[kz * W + ky] = wa[2 * W + kz] * wa[W + ky];
+              il[kz * W + ky] = i0 + std::uint32_t(std::size_t(kz) * nxy + std::size_t(ky) * nx);
+            }
+          s.plain[l] = 1;
+          ++plain_count;
+          continue;
+        }
+      }
     for (int a = 0; a < 3; ++a) {
       double* wa = &s.w[(l * 3 + std::size_t(a)) * W];
       int lo = 0;
@@ -84,6 +124,8 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
         s.first[(l * 3 + std::size_t(a)) * W + std::size_t(k)] = li;
       }
     }
+  }
+  return plain_count;
 }
 
 template <Kernel K>
@@ -95,7 +137,6 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
   const double inv_h = 1.0 / spacing;
   const double area_to_volume = inv_h * inv_h; // dV_l/h^3 = A_l/h^2
   const double inv_response = 1.0 / cfg.response;
-  block_stencils<K>(grid_n, periodic, inv_h, b, m, first, last, s);
   const std::size_t nx = std::size_t(b.n[0]), nxy = nx * std::size_t(b.n[1]);
   const std::size_t count = last - first;
   // Per marker, the W^2 (z, y) row weights w_z w_y with their row starts, and the W x weights on
@@ -112,7 +153,10 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     s.w3.resize(count * W3);
     s.i3.resize(count * W3);
   }
-  for (std::size_t l = 0; l < count; ++l) {
+  const std::size_t plain = block_stencils<K>(grid_n, periodic, inv_h, b, m, first, last, rows, s);
+  for (std::size_t l = 0; l < count && plain < count; ++l) {
+    if (s.plain[l])
+      continue; // built by block_stencils
     const double* w = &s.w[l * 3 * W];
     const int* ix = &s.first[l * 3 * W];
     if (rows) {
@@ -182,8 +226,10 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
 
   // The rows' nodes as 4-wide vectors (x, y, z, 0), one load or store per node at the node's own
   // 32-byte boundary: a node another marker just wrote is then read back whole from the store
-  // buffer (a wider access across two nodes would wait for the write to reach the cache). Per row
-  // the weight w_z w_y, per node its product with w_x: the same products and sums as per lane.
+  // buffer (a wider access across two nodes would wait for the write to reach the cache). The
+  // weights factor per row: the W x weights (times the marker's vector, for a spreading) once per
+  // marker, the row weight w_z w_y once per row; the sums are those of the general path in another
+  // order (round-off apart).
   using V4 = double __attribute__((vector_size(32)));
   auto load4 = [](const double* p) {
     V4 v;
@@ -191,8 +237,7 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     return v;
   };
   auto store4 = [](double* p, V4 v) { __builtin_memcpy(p, &v, sizeof v); };
-  // base[node] += w gv over the stencil of marker l: per node the product w = (w_z w_y) w_x and one
-  // multiply-add per component, as the general path.
+  // base[node] += w gv over the stencil of marker l: per node (w_z w_y) (w_x gv), one multiply-add.
   auto spread4 = [&](double* base, std::size_t l, const double(&gv)[4]) {
     if (!rows) {
       for_stencil(l, [&](std::uint32_t i, double wk) {
@@ -206,17 +251,19 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     const V4 g = {gv[0], gv[1], gv[2], gv[3]};
     const double* wl = &s.w3[l * (W2 + W)];
     const std::uint32_t* il = &s.i3[l * W2];
+    V4 gx[W];
+    for (int kx = 0; kx < W; ++kx)
+      gx[kx] = wl[W2 + kx] * g;
     for (int r = 0; r < W2; ++r) {
       double* p = base + 4 * std::size_t(il[r]);
       const double wr = wl[r];
 #pragma GCC unroll 4
-      for (int kx = 0; kx < W; ++kx) {
-        const double wk = wr * wl[W2 + kx];
-        store4(p + 4 * kx, load4(p + 4 * kx) + wk * g);
-      }
+      for (int kx = 0; kx < W; ++kx)
+        store4(p + 4 * kx, load4(p + 4 * kx) + wr * gx[kx]);
     }
   };
-  // acc = sum w u over the stencil of marker l: per x node of the rows its own sum, added at the end.
+  // acc = sum w u over the stencil of marker l: per row sum_x w_x u, weighted by the row's w_z w_y
+  // into three partial sums (rows r mod 3: shorter chains of dependent additions), added at the end.
   auto interpolate4 = [&](std::size_t l, double(&acc)[4]) {
     if (!rows) {
       for_stencil(l, [&](std::uint32_t i, double wk) {
@@ -227,44 +274,33 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
       });
       return;
     }
-    V4 sum[W];
-    for (int kx = 0; kx < W; ++kx)
-      sum[kx] = V4{0.0, 0.0, 0.0, 0.0};
     const double* wl = &s.w3[l * (W2 + W)];
     const std::uint32_t* il = &s.i3[l * W2];
+    V4 wx[W];
+    for (int kx = 0; kx < W; ++kx)
+      wx[kx] = V4{1.0, 1.0, 1.0, 1.0} * wl[W2 + kx];
+    V4 sum[3] = {V4{0.0, 0.0, 0.0, 0.0}, V4{0.0, 0.0, 0.0, 0.0}, V4{0.0, 0.0, 0.0, 0.0}};
+#pragma GCC unroll 16
     for (int r = 0; r < W2; ++r) {
       const double* p = u4 + 4 * std::size_t(il[r]);
-      const double wr = wl[r];
+      V4 row = wx[0] * load4(p);
 #pragma GCC unroll 4
-      for (int kx = 0; kx < W; ++kx) {
-        const double wk = wr * wl[W2 + kx];
-        sum[kx] += wk * load4(p + 4 * kx);
-      }
+      for (int kx = 1; kx < W; ++kx)
+        row += wx[kx] * load4(p + 4 * kx);
+      sum[r % 3] += wl[r] * row;
     }
-    for (int kx = 0; kx < W; ++kx)
-      for (int a = 0; a < 4; ++a)
-        acc[a] += sum[kx][a];
+    const V4 t = sum[0] + sum[1] + sum[2];
+    for (int a = 0; a < 4; ++a)
+      acc[a] += t[a];
   };
 
-  // The markers' summed forces into the force density, f += S F (marker l's share).
-  double* f4 = b.f.data();
-  auto spread_force = [&](std::size_t l) {
-    const std::size_t g = first + l;
-    const double scale = m.area[g] * area_to_volume;
-    const double gv[4] = {m.force[0][g] * scale, m.force[1][g] * scale, m.force[2][g] * scale, 0.0};
-    spread4(f4, l, gv);
-  };
-  // The interpolation and the no-slip error; with_force: the last one (no sweep follows), which
-  // also spreads each marker's force while its stencil is at hand (it reads the velocity only and
-  // writes the force only: the same values as two passes).
-  auto interpolate = [&](double& emax, double& esum, bool with_force) {
+  // The interpolation and the no-slip error.
+  auto interpolate = [&](double& emax, double& esum) {
     emax = 0.0;
     esum = 0.0;
     for (std::size_t l = 0; l < count; ++l) {
       double acc[4] = {0.0, 0.0, 0.0, 0.0};
       interpolate4(l, acc);
-      if (with_force)
-        spread_force(l);
       const std::size_t g = first + l;
       m.u_interp[0][g] = acc[0];
       m.u_interp[1][g] = acc[1];
@@ -278,16 +314,13 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     emax = std::sqrt(emax);
   };
 
-  // The sweeps update the velocity only (u += response S dF); the force density takes the
-  // markers' summed forces in one spreading after them (f += S F; in the pass of the final
-  // interpolation when there is one), the same sum in another order.
+  // The sweeps update the block's velocity only (u += response S dF); the force density is
+  // f += S F = (u - u_gathered)/response, taken by the scatter (block_forcing.hpp).
   BlockForcingResult r;
-  bool force_spread = false;
   for (int it = 0;; ++it) {
     if (it == cfg.max_iterations && !cfg.measure_final_error)
       break;
-    force_spread = it == cfg.max_iterations; // the final measurement
-    interpolate(r.max_error, r.sum_sq_error, force_spread);
+    interpolate(r.max_error, r.sum_sq_error);
     if (it == cfg.max_iterations || r.max_error < cfg.tolerance)
       break;
     // dF = (U_target - U)/response; F += dF; u += response S dF.
@@ -305,9 +338,6 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     }
     ++r.iterations;
   }
-  if (!force_spread)
-    for (std::size_t l = 0; l < count; ++l)
-      spread_force(l);
   return r;
 }
 
@@ -334,29 +364,27 @@ void GridBlock::reshape(const std::array<int, 3>& lo_, const std::array<int, 3>&
   n = n_;
   // Grown only: a resize down and up again would clear the regrown part each time (the gather
   // writes every node of the box anyway).
-  if (u.size() < 4 * size()) {
+  if (u.size() < 4 * size())
     u.resize(4 * size());
-    f.resize(4 * size());
-  }
 }
 
 template <class Real>
 void GridBlock::gather(const GridView<Real>& g) {
   for_block(g, *this, [&](std::size_t k, std::size_t i) {
-    for (int a = 0; a < 3; ++a) {
+    for (int a = 0; a < 3; ++a)
       u[4 * k + std::size_t(a)] = double(g.u[a][i]);
-      f[4 * k + std::size_t(a)] = double(g.force[a][i]);
-    }
-    u[4 * k + 3] = f[4 * k + 3] = 0.0;
+    u[4 * k + 3] = 0.0;
   });
 }
 
 template <class Real>
-void GridBlock::scatter(const GridView<Real>& g) const {
+void GridBlock::scatter(const GridView<Real>& g, double response) const {
+  const double inv_response = 1.0 / response;
   for_block(g, *this, [&](std::size_t k, std::size_t i) {
     for (int a = 0; a < 3; ++a) {
-      g.u[a][i] = Real(u[4 * k + std::size_t(a)]);
-      g.force[a][i] = Real(f[4 * k + std::size_t(a)]);
+      const double v = u[4 * k + std::size_t(a)];
+      g.force[a][i] = Real(double(g.force[a][i]) + (v - double(g.u[a][i])) * inv_response);
+      g.u[a][i] = Real(v);
     }
   });
 }
@@ -371,48 +399,49 @@ void GridBlock::gather(const GridView<Real>& g, const BlockRun* runs, std::size_
         const std::size_t c4 = runs[r + 4].cell, last = c4 + runs[r + 4].count - 1;
         __builtin_prefetch(g.u[a] + c4, 0);
         __builtin_prefetch(g.u[a] + last, 0);
-        __builtin_prefetch(g.force[a] + c4, 0);
-        __builtin_prefetch(g.force[a] + last, 0);
+        __builtin_prefetch(g.force[a] + c4, 1); // for the scatter, which reads and writes it
+        __builtin_prefetch(g.force[a] + last, 1);
       }
     const std::size_t c = runs[r].cell;
     double* bu = u.data() + 4 * std::size_t(runs[r].offset);
-    double* bf = f.data() + 4 * std::size_t(runs[r].offset);
     for (std::uint32_t k = 0; k < runs[r].count; ++k) {
       bu[4 * k] = double(g.u[0][c + k]);
       bu[4 * k + 1] = double(g.u[1][c + k]);
       bu[4 * k + 2] = double(g.u[2][c + k]);
       bu[4 * k + 3] = 0.0;
-      bf[4 * k] = double(g.force[0][c + k]);
-      bf[4 * k + 1] = double(g.force[1][c + k]);
-      bf[4 * k + 2] = double(g.force[2][c + k]);
-      bf[4 * k + 3] = 0.0;
     }
   }
 }
 
 template <class Real>
-void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const {
+void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs,
+                        double response) const {
+  const double inv_response = 1.0 / response;
   for (std::size_t r = 0; r < n_runs; ++r) {
+    // The force lines of a run a few runs ahead (read here first); speed only.
+    if (r + 4 < n_runs)
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t c4 = runs[r + 4].cell, last = c4 + runs[r + 4].count - 1;
+        __builtin_prefetch(g.force[a] + c4, 1);
+        __builtin_prefetch(g.force[a] + last, 1);
+      }
     const std::size_t c = runs[r].cell;
     const double* bu = u.data() + 4 * std::size_t(runs[r].offset);
-    const double* bf = f.data() + 4 * std::size_t(runs[r].offset);
-    for (std::uint32_t k = 0; k < runs[r].count; ++k) {
-      g.u[0][c + k] = Real(bu[4 * k]);
-      g.u[1][c + k] = Real(bu[4 * k + 1]);
-      g.u[2][c + k] = Real(bu[4 * k + 2]);
-      g.force[0][c + k] = Real(bf[4 * k]);
-      g.force[1][c + k] = Real(bf[4 * k + 1]);
-      g.force[2][c + k] = Real(bf[4 * k + 2]);
-    }
+    for (std::uint32_t k = 0; k < runs[r].count; ++k)
+      for (int a = 0; a < 3; ++a) {
+        const double v = bu[4 * k + std::size_t(a)];
+        g.force[a][c + k] = Real(double(g.force[a][c + k]) + (v - double(g.u[a][c + k])) * inv_response);
+        g.u[a][c + k] = Real(v);
+      }
   }
 }
 
 template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);
-template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t) const;
+template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t, double) const;
 template void GridBlock::gather<double>(const GridView<double>&);
 template void GridBlock::gather<float>(const GridView<float>&);
-template void GridBlock::scatter<double>(const GridView<double>&) const;
-template void GridBlock::scatter<float>(const GridView<float>&) const;
+template void GridBlock::scatter<double>(const GridView<double>&, double) const;
+template void GridBlock::scatter<float>(const GridView<float>&, double) const;
 
 BlockForcingResult block_direct_forcing(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
                                         double spacing, Kernel kernel, GridBlock& block, MarkerSet& m,

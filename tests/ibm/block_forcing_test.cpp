@@ -70,7 +70,7 @@ void compare(const Setup& su, Kernel k) {
   block.gather(blocked.view());
   BlockForcingScratch scratch;
   const auto rb = block_direct_forcing(su.n, su.periodic, 1.0, k, block, mb, 0, mb.size(), cfg, scratch);
-  block.scatter(blocked.view());
+  block.scatter(blocked.view(), cfg.response);
 
   EXPECT_EQ(rb.iterations, rg.iterations);
   EXPECT_NEAR(rb.max_error, rg.final_error.max, 1e-14);

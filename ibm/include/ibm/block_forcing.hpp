@@ -5,9 +5,12 @@
 //
 // The algorithm is direct_forcing's (direct_forcing.hpp; Breugem 2012), restricted to the body's
 // markers [first, last): per sweep, U_l = sum w u (interpolation), dF_l = (U_target,l - U_l)/response,
-// F_l += dF_l, f += S dF and u += response S dF (spreading with the same weights), until
-// max_iterations sweeps or the body's largest no-slip error is below tolerance; then, if asked, a
-// last interpolation measures the remaining error. The weights are those of axis_stencil (walls
+// F_l += dF_l and u += response S dF (spreading with the same weights), until max_iterations sweeps
+// or the body's largest no-slip error is below tolerance; then, if asked, a last interpolation
+// measures the remaining error. The block holds the velocity only: the force density the sweeps add,
+// f += S F, is response^-1 times the change of the velocity they made, which the scatter adds to the
+// grid's force (the same sum as spreading F, round-off apart, without a spreading pass or a copy
+// of the force in the block). The weights are those of axis_stencil (walls
 // renormalised, periodic axes wrapped), so interpolation and spreading stay adjoint. Markers are
 // spread in index order, so the block's result does not depend on anything but its inputs.
 //
@@ -50,28 +53,32 @@ struct LineAlignedAllocator {
 };
 
 // A dense box of nodes lo .. lo + n - 1 per axis (lo unwrapped: on a periodic axis the box may cross
-// the faces, or span the whole axis; on a wall axis it lies in [0, grid n)), with copies of the
-// velocity and force density there; x fastest, the three components of a node interleaved with a
-// fourth zero (u[4 k + a], k the block index): one 4-wide vector per node for the sweeps.
+// the faces, or span the whole axis; on a wall axis it lies in [0, grid n)), with a copy of the
+// velocity there; x fastest, the three components of a node interleaved with a fourth zero
+// (u[4 k + a], k the block index): one 4-wide vector per node for the sweeps.
 struct GridBlock {
   std::array<int, 3> lo{0, 0, 0};
   std::array<int, 3> n{0, 0, 0};
-  std::vector<double, LineAlignedAllocator<double>> u, f;
+  std::vector<double, LineAlignedAllocator<double>> u;
   std::size_t size() const { return std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]); }
-  // Sets lo and n and sizes the arrays to at least 4 size() (never shrinks them: no allocation and
-  // no clearing once large enough).
+  // Sets lo and n and sizes the array to at least 4 size() (never shrinks it: no allocation and no
+  // clearing once large enough).
   void reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_);
-  // Copies the grid's velocity and force in the box into the block, and back (wrapping periodic
-  // axes). Pre: the box within the grid on wall axes.
+  // gather copies the grid's velocity in the box into the block (wrapping periodic axes); scatter
+  // adds (u_block - u_grid)/response to the grid's force and then copies the block's velocity into
+  // the grid: after a block_direct_forcing between them, with the grid's velocity in the box left
+  // as gathered, the forcing's f += S F and u += response S F (block_direct_forcing). Pre: the box
+  // within the grid on wall axes; response > 0, the forcing's.
   template <class Real>
   void gather(const GridView<Real>& g);
   template <class Real>
-  void scatter(const GridView<Real>& g) const;
-  // The same over the given runs only (the support of a body inside its box).
+  void scatter(const GridView<Real>& g, double response) const;
+  // The same over the given runs only (the support of a body inside its box, which holds every
+  // node its forcing can change).
   template <class Real>
   void gather(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs);
   template <class Real>
-  void scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const;
+  void scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs, double response) const;
 };
 
 struct BlockForcingResult {
@@ -82,12 +89,13 @@ struct BlockForcingResult {
 
 // Scratch of block_direct_forcing (one per thread; reused without allocation).
 struct BlockForcingScratch {
-  std::vector<double> w;         // 3 axes x width weights per marker
-  std::vector<int> first;        // 3 x width block-local node indices per marker
-  std::vector<int> lo;           // per axis and marker, the first node of the unbounded lattice
-  std::vector<double> wv;        // per axis, weight and marker: the unbounded lattice's weights
-  std::vector<double> w3;        // per marker: width^2 row weights and width x weights (or width^3)
-  std::vector<std::uint32_t> i3; // per marker: width^2 row starts (or width^3 block indices)
+  std::vector<double> w;           // 3 axes x width weights per marker
+  std::vector<int> first;          // 3 x width block-local node indices per marker
+  std::vector<int> lo;             // per axis and marker, the first node of the unbounded lattice
+  std::vector<double> wv;          // per axis, weight and marker: the unbounded lattice's weights
+  std::vector<double> w3;          // per marker: width^2 row weights and width x weights (or width^3)
+  std::vector<std::uint32_t> i3;   // per marker: width^2 row starts (or width^3 block indices)
+  std::vector<std::uint8_t> plain; // per marker: 1 where block_stencils built its rows directly
 };
 
 // Pre: every marker's stencil lies inside the block (the coupling's support box: the body, the
@@ -100,9 +108,10 @@ BlockForcingResult block_direct_forcing(const std::array<int, 3>& grid_n, const 
 
 extern template void GridBlock::gather<double>(const GridView<double>&);
 extern template void GridBlock::gather<float>(const GridView<float>&);
-extern template void GridBlock::scatter<double>(const GridView<double>&) const;
-extern template void GridBlock::scatter<float>(const GridView<float>&) const;
+extern template void GridBlock::scatter<double>(const GridView<double>&, double) const;
+extern template void GridBlock::scatter<float>(const GridView<float>&, double) const;
 extern template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);
-extern template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t) const;
+extern template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t,
+                                                double) const;
 
 } // namespace lbmix::ibm
