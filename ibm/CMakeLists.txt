@@ -5,4 +5,7 @@ lbmix_add_library(ibm
   PUBLIC_DEPS OpenMP::OpenMP_CXX)
 # The stencil weights of the block forcing are computed in a vector loop, which a square root that
 # may set errno keeps scalar (nothing in lbmix reads errno; the values are the same).
-set_source_files_properties(src/block_forcing.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# Its sweeps work on GCC vector types (a node's 4 components) through lambdas local to the file;
+# without -march to match them GCC notes an ABI change for passing such vectors, which never cross a
+# call boundary of the library (-Wno-psabi).
+set_source_files_properties(src/block_forcing.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")

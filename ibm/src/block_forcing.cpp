@@ -25,9 +25,9 @@ inline int wrap(int i, int n) {
 // here directly, the values forcing_k's general construction gives it; the others get the
 // block-local nodes (s.first) for that construction. Returns the number of plain markers.
 template <Kernel K>
-std::size_t block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic, double inv_h,
-                    const GridBlock& b, const MarkerSet& m, std::size_t first, std::size_t last, bool rows,
-                    BlockForcingScratch& s) {
+std::size_t block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
+                           double inv_h, const GridBlock& b, const MarkerSet& m, std::size_t first,
+                           std::size_t last, bool rows, BlockForcingScratch& s) {
   constexpr int W = KernelTraits<K>::width;
   constexpr int W2 = W * W;
   const std::size_t count = last - first;
@@ -83,8 +83,8 @@ std::size_t block_stencils(const std::array<int, 3>& grid_n, const std::array<bo
           std::uint32_t* il = &s.i3[l * W2];
           for (int kx = 0; kx < W; ++kx)
             wl[W2 + kx] = wa[kx];
-          const std::uint32_t i0 = std::uint32_t(std::size_t(li0[2]) * nxy + std::size_t(li0[1]) * nx +
-                                                 std::size_t(li0[0]));
+          const std::uint32_t i0 =
+              std::uint32_t(std::size_t(li0[2]) * nxy + std::size_t(li0[1]) * nx + std::size_t(li0[0]));
           for (int kz = 0; kz < W; ++kz)
             for (int ky = 0; ky < W; ++ky) {
               wl[kz * W + ky] = wa[2 * W + kz] * wa[W + ky];
@@ -201,8 +201,8 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
         }
       }
   }
-  // The block's velocity and force, interleaved (x, y, z, 0 per node): a node's three components in
-  // one 4-wide vector.
+  // The block's velocity, interleaved (x, y, z, 0 per node): a node's three components in one
+  // 4-wide vector.
   double* u4 = b.u.data();
   for (std::size_t l = first; l < last; ++l)
     for (int d = 0; d < 3; ++d)
@@ -378,7 +378,7 @@ void GridBlock::gather(const GridView<Real>& g) {
 }
 
 template <class Real>
-void GridBlock::scatter(const GridView<Real>& g, double response) const {
+void GridBlock::scatter(const GridView<Real>& g) const {
   const double inv_response = 1.0 / response;
   for_block(g, *this, [&](std::size_t k, std::size_t i) {
     for (int a = 0; a < 3; ++a) {
@@ -414,8 +414,7 @@ void GridBlock::gather(const GridView<Real>& g, const BlockRun* runs, std::size_
 }
 
 template <class Real>
-void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs,
-                        double response) const {
+void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const {
   const double inv_response = 1.0 / response;
   for (std::size_t r = 0; r < n_runs; ++r) {
     // The force lines of a run a few runs ahead (read here first); speed only.
@@ -437,11 +436,11 @@ void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size
 }
 
 template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);
-template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t, double) const;
+template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t) const;
 template void GridBlock::gather<double>(const GridView<double>&);
 template void GridBlock::gather<float>(const GridView<float>&);
-template void GridBlock::scatter<double>(const GridView<double>&, double) const;
-template void GridBlock::scatter<float>(const GridView<float>&, double) const;
+template void GridBlock::scatter<double>(const GridView<double>&) const;
+template void GridBlock::scatter<float>(const GridView<float>&) const;
 
 BlockForcingResult block_direct_forcing(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
                                         double spacing, Kernel kernel, GridBlock& block, MarkerSet& m,
@@ -451,6 +450,7 @@ BlockForcingResult block_direct_forcing(const std::array<int, 3>& grid_n, const 
     throw std::invalid_argument("ibm::block_direct_forcing: response must be > 0");
   if (first > last || last > m.size())
     throw std::invalid_argument("ibm::block_direct_forcing: marker range outside the set");
+  block.response = cfg.response; // for the scatter: f += (u - u_gathered)/response
   return detail::with_kernel(kernel, [&]<Kernel K>() {
     return forcing_k<K>(grid_n, periodic, spacing, block, m, first, last, cfg, scratch);
   });

@@ -33,7 +33,7 @@ void support_block(const std::array<int, 3>& n, const std::array<bool, 3>& perio
     if (!periodic[a]) {
       l = std::max(l, 0);
       h = std::min(h, n[a] - 1);
-    } else if (h - l + 1 > n[a]) {
+    } else if (h - l + 1 >= n[a]) { // as the coupling's support_box
       l = 0;
       h = n[a] - 1;
     }
@@ -43,7 +43,7 @@ void support_block(const std::array<int, 3>& n, const std::array<bool, 3>& perio
   block.reshape(lo, len);
 }
 
-void compare(const Setup& su, Kernel k) {
+void compare(const Setup& su, Kernel k, double response = 1.0) {
   Grid<double> global(su.n, su.periodic, 1.0), blocked(su.n, su.periodic, 1.0);
   // A non-uniform starting field (and force), the same in both grids.
   for (std::size_t i = 0; i < global.size(); ++i)
@@ -61,7 +61,7 @@ void compare(const Setup& su, Kernel k) {
   SpreadPlan plan;
   plan.build(su.n, su.periodic, 1.0, k, mg);
   ForcingConfig cfg;
-  cfg.response = 1.0;
+  cfg.response = response;
   cfg.max_iterations = 3;
   const auto rg = direct_forcing(global.view(), plan, mg, cfg);
 
@@ -70,7 +70,7 @@ void compare(const Setup& su, Kernel k) {
   block.gather(blocked.view());
   BlockForcingScratch scratch;
   const auto rb = block_direct_forcing(su.n, su.periodic, 1.0, k, block, mb, 0, mb.size(), cfg, scratch);
-  block.scatter(blocked.view(), cfg.response);
+  block.scatter(blocked.view());
 
   EXPECT_EQ(rb.iterations, rg.iterations);
   EXPECT_NEAR(rb.max_error, rg.final_error.max, 1e-14);
@@ -93,6 +93,12 @@ void compare(const Setup& su, Kernel k) {
 TEST(BlockForcing, EqualsTheGlobalForcingAcrossPeriodicFaces) {
   for (Kernel k : {Kernel::Roma3, Kernel::Peskin4})
     compare({{32, 28, 30}, {true, true, true}, {1.3, 26.8, 15.1}, 6.0}, k);
+}
+
+// A response other than 1 (the block's force is the velocity change over the response).
+TEST(BlockForcing, EqualsTheGlobalForcingWithAnotherResponse) {
+  compare({{32, 28, 30}, {true, true, true}, {11.3, 13.8, 15.1}, 6.0}, Kernel::Roma3, 0.5);
+  compare({{30, 30, 30}, {true, true, false}, {15.2, 14.6, 6.6}, 6.0}, Kernel::Peskin4, 2.0);
 }
 
 TEST(BlockForcing, EqualsTheGlobalForcingAtAWall) {

@@ -149,6 +149,8 @@ void expect_reset_after_use(const Case& c, int threads) {
   ASSERT_GT(resets, 100u);
   const std::vector<std::uint8_t> before = mask;
   for (int s = 0; s < 2; ++s) {
+    for (int a = 0; a < 3; ++a)
+      std::fill(with.velocity(a), with.velocity(a) + with.cells(), -7.0); // a sentinel off the sample
     with.step({mask.data(), c.force, 1.0, 1, mask.data()});
     reference.step({before.data(), c.force, 1.0, 1, nullptr});
     if (s == 0)
@@ -165,6 +167,9 @@ void expect_reset_after_use(const Case& c, int threads) {
         if (c.mask[i]) {
           ASSERT_EQ(std::memcmp(&with.velocity(a)[i], &reference.velocity(a)[i], sizeof(double)), 0)
               << "sampled velocity at " << i;
+        } else {
+          // Cells with the reset bit alone (or no bit) are not sampled: bits selects the sample.
+          ASSERT_EQ(with.velocity(a)[i], -7.0) << "velocity written off the sample at " << i;
         }
     }
     for (int slot = 0; slot < d3q19::Q; ++slot)
@@ -181,13 +186,10 @@ TEST(VelocitySample, ResetConsumesTheForceAfterTheCollisionUsedIt) {
   expect_reset_after_use(make_case({12, 10, 9}, false), 2);  // small: one thread
 }
 
-// The masked moments of the vectorised spans (face cells through their class's links) against
-// macroscopic() cell by cell (populations() and its boundary rules), at both parities, with
-// periodic faces, moving walls on z and on x; every cell of the lattice masked.
 // The masked moments of every cell (density too) against macroscopic(), in double and float, at
 // both parities: periodic faces, walls on y and z, walls on every face; rows of 14, 9 and 17 cells
 // (the sampling takes rows of at least 8 interior cells in chunks of 8, the last chunk overlapping
-// the one before, and shorter rows cell by cell).
+// the one before, shorter rows in vectorised spans; face cells through their class's links).
 template <class Real>
 void expect_masked_moments_equal(const std::array<int, 3>& n, int walls) {
   Case c = make_case(n, walls > 0);

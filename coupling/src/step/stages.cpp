@@ -309,7 +309,7 @@ public:
           const auto r =
               ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, w.block, s.markers, m0,
                                         m0 + s.bodies.marker_count(b), fc, w.scratch);
-          w.block.scatter(g, runs, n_runs, fc.response);
+          w.block.scatter(g, runs, n_runs);
           sphere_error_[i] = {r.max_error, r.sum_sq_error};
           sphere_iterations_[i] = r.iterations;
         };

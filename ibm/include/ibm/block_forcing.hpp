@@ -14,8 +14,9 @@
 // renormalised, periodic axes wrapped), so interpolation and spreading stay adjoint. Markers are
 // spread in index order, so the block's result does not depend on anything but its inputs.
 //
-// Used by the coupling for the spheres: cells of spheres whose support boxes cannot overlap are
-// processed in parallel (a 2 x 2 x 2 colouring by position), each sphere's block serially.
+// Used by the coupling for the spheres, each on its own block, in parallel: a sphere waits only for
+// the spheres before it (in an order by a 2 x 2 x 2 colouring of positions) whose supports overlap
+// its own (coupling/src/step/stages.cpp), each sphere's block serially.
 #include "ibm/direct_forcing.hpp"
 #include "ibm/grid_view.hpp"
 #include "ibm/kernel.hpp"
@@ -60,25 +61,26 @@ struct GridBlock {
   std::array<int, 3> lo{0, 0, 0};
   std::array<int, 3> n{0, 0, 0};
   std::vector<double, LineAlignedAllocator<double>> u;
+  double response = 1.0; // the last block_direct_forcing's (ForcingConfig::response), for the scatter
   std::size_t size() const { return std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]); }
   // Sets lo and n and sizes the array to at least 4 size() (never shrinks it: no allocation and no
   // clearing once large enough).
   void reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_);
   // gather copies the grid's velocity in the box into the block (wrapping periodic axes); scatter
   // adds (u_block - u_grid)/response to the grid's force and then copies the block's velocity into
-  // the grid: after a block_direct_forcing between them, with the grid's velocity in the box left
-  // as gathered, the forcing's f += S F and u += response S F (block_direct_forcing). Pre: the box
-  // within the grid on wall axes; response > 0, the forcing's.
+  // the grid: after a block_direct_forcing between them (which sets `response`), with the grid's
+  // velocity in the box left as gathered, the forcing's f += S F and u += response S F. Pre: the
+  // box within the grid on wall axes.
   template <class Real>
   void gather(const GridView<Real>& g);
   template <class Real>
-  void scatter(const GridView<Real>& g, double response) const;
+  void scatter(const GridView<Real>& g) const;
   // The same over the given runs only (the support of a body inside its box, which holds every
   // node its forcing can change).
   template <class Real>
   void gather(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs);
   template <class Real>
-  void scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs, double response) const;
+  void scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const;
 };
 
 struct BlockForcingResult {
@@ -108,10 +110,9 @@ BlockForcingResult block_direct_forcing(const std::array<int, 3>& grid_n, const 
 
 extern template void GridBlock::gather<double>(const GridView<double>&);
 extern template void GridBlock::gather<float>(const GridView<float>&);
-extern template void GridBlock::scatter<double>(const GridView<double>&, double) const;
-extern template void GridBlock::scatter<float>(const GridView<float>&, double) const;
+extern template void GridBlock::scatter<double>(const GridView<double>&) const;
+extern template void GridBlock::scatter<float>(const GridView<float>&) const;
 extern template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);
-extern template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t,
-                                                double) const;
+extern template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t) const;
 
 } // namespace lbmix::ibm
