@@ -159,6 +159,79 @@ TEST(BlockForcing, StencilWeightsAreThoseOfAxisStencilToTheBit) {
   }
 }
 
+// The gather and scatter over runs (the coupling's, a body's support inside its box) equal the
+// whole box's on the cells of the runs and leave the others alone: a box across a periodic face,
+// rows split where they wrap, every other cell of a row left out; the scatter adds the velocity
+// change over the response to the force (response 1/2).
+TEST(BlockForcing, GatherAndScatterOverRunsEqualTheWholeBoxOnTheirCells) {
+  const std::array<int, 3> n{20, 18, 16};
+  Grid<double> a(n, {true, true, true}, 1.0), b(n, {true, true, true}, 1.0);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int d = 0; d < 3; ++d) {
+      a.u[d][i] = b.u[d][i] = 0.01 * std::sin(0.3 * double(i) + d);
+      a.force[d][i] = b.force[d][i] = 1e-5 * std::cos(0.7 * double(i) + d);
+    }
+  const std::array<int, 3> lo{-3, 2, 5}, len{10, 9, 8};
+  GridBlock whole, part;
+  whole.reshape(lo, len);
+  part.reshape(lo, len);
+  // Runs: per block row the cells of even block x, each a run of one cell or, for the row's odd
+  // y, the whole row split at the periodic face (contiguous in the grid on either side).
+  std::vector<BlockRun> runs;
+  std::vector<std::uint8_t> in_run(whole.size(), 0);
+  for (int z = 0; z < len[2]; ++z)
+    for (int y = 0; y < len[1]; ++y) {
+      const std::uint32_t row = std::uint32_t((z * len[1] + y) * len[0]);
+      const std::size_t grid_row = a.view().index(0, (lo[1] + y) % n[1], (lo[2] + z) % n[2]);
+      auto gx = [&](int x) { return ((lo[0] + x) % n[0] + n[0]) % n[0]; };
+      if (y % 2 == 1) {
+        const int split = -lo[0]; // block x of grid x = 0
+        runs.push_back({grid_row + std::size_t(gx(0)), row, std::uint32_t(split)});
+        runs.push_back({grid_row, row + std::uint32_t(split), std::uint32_t(len[0] - split)});
+        for (int x = 0; x < len[0]; ++x)
+          in_run[row + std::uint32_t(x)] = 1;
+      } else {
+        for (int x = 0; x < len[0]; x += 2) {
+          runs.push_back({grid_row + std::size_t(gx(x)), row + std::uint32_t(x), 1});
+          in_run[row + std::uint32_t(x)] = 1;
+        }
+      }
+    }
+  whole.gather(a.view());
+  part.gather(b.view(), runs.data(), runs.size());
+  for (std::size_t k = 0; k < whole.size(); ++k)
+    if (in_run[k]) {
+      for (int d = 0; d < 3; ++d)
+        ASSERT_EQ(part.u[4 * k + std::size_t(d)], whole.u[4 * k + std::size_t(d)]) << "block node " << k;
+    }
+  // A velocity change, as a forcing would make it, in both blocks (only on the runs' cells in the
+  // whole one too, so that the two scatters agree there and leave the rest as it was).
+  for (std::size_t k = 0; k < whole.size(); ++k)
+    for (int d = 0; d < 3; ++d) {
+      const double du = in_run[k] ? 1e-3 * std::cos(double(k) + d) : 0.0;
+      whole.u[4 * k + std::size_t(d)] += du;
+      part.u[4 * k + std::size_t(d)] = whole.u[4 * k + std::size_t(d)];
+    }
+  whole.response = part.response = 0.5;
+  const Grid<double> before = b;
+  whole.scatter(a.view());
+  part.scatter(b.view(), runs.data(), runs.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int d = 0; d < 3; ++d) {
+      ASSERT_EQ(b.u[d][i], a.u[d][i]) << "cell " << i;
+      ASSERT_EQ(b.force[d][i], a.force[d][i]) << "cell " << i;
+    }
+  // The force took (u_new - u_old)/response on the runs' cells: spot-check against the definition.
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int d = 0; d < 3; ++d)
+      if (b.u[d][i] != before.u[d][i]) {
+        ++changed;
+        ASSERT_EQ(b.force[d][i], before.force[d][i] + (b.u[d][i] - before.u[d][i]) * (1.0 / 0.5)) << i;
+      }
+  EXPECT_GT(changed, std::size_t(1000));
+}
+
 TEST(BlockForcing, RefusesAStencilOutsideItsBlock) {
   Grid<double> g({30, 30, 30}, {true, true, true}, 1.0);
   RigidBodies bodies;
