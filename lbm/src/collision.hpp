@@ -66,10 +66,11 @@ LBMIX_KERNEL_INLINE Real cdot(int i, Real x, Real y, Real z) {
 // The density and momentum sums rho = sum f_i, j = sum c_i f_i over the 19 populations in index
 // order, without the multiplications by zero (add_scaled); population i is f(i), so that a caller
 // can read the populations where they lie (a temporary array of them keeps a vector loop scalar).
+// Real may also be a GCC vector of several cells' values (the sums lane by lane).
 template <class Real, class Get>
 LBMIX_KERNEL_INLINE void moment_sums_of(Get&& f, Real& rho, Real& jx, Real& jy, Real& jz) {
-  rho = 0;
-  jx = jy = jz = 0;
+  rho = Real{};
+  jx = jy = jz = Real{};
 #pragma GCC unroll 19
   for (int i = 0; i < Q; ++i) {
     const Real p = f(i);

@@ -635,6 +635,19 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   // Face cells (odd time) take their class's links, with the wall terms added as populations_at
   // adds them: f[c + offset_i] + add_i.
   const Real* fd = f_.data();
+  // The velocity from the sums, (j + F/2)/rho plus (w - 1/2) F/rho for a force weight w: for one
+  // cell (Real) or a vector of cells (below).
+  auto velocity_of = [&](auto r, auto jx, auto jy, auto jz, auto fx, auto fy, auto fz)
+      __attribute__((always_inline)) {
+    const auto inv = Real(1) / r;
+    auto u0 = (jx + Real(0.5) * fx) * inv, u1 = (jy + Real(0.5) * fy) * inv, u2 = (jz + Real(0.5) * fz) * inv;
+    if (force && extra != Real(0)) {
+      u0 += extra * fx / r;
+      u1 += extra * fy / r;
+      u2 += extra * fz / r;
+    }
+    return std::array<decltype(u0), 3>{u0, u1, u2};
+  };
   auto span_with = [&]<bool ConstF, bool Links>(std::size_t idx, std::size_t len, const CellLinks* links) {
     const Real* Fx = ConstF ? nullptr : force_[0].data();
     const Real* Fy = ConstF ? nullptr : force_[1].data();
@@ -662,19 +675,12 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
         fy = Fy[c];
         fz = Fz[c];
       }
-      const Real inv = Real(1) / r;
-      Real u0 = (jx + Real(0.5) * fx) * inv, u1 = (jy + Real(0.5) * fy) * inv,
-           u2 = (jz + Real(0.5) * fz) * inv;
-      if (force && extra != Real(0)) {
-        u0 += extra * fx / r;
-        u1 += extra * fy / r;
-        u2 += extra * fz / r;
-      }
+      const auto u = velocity_of(r, jx, jy, jz, fx, fy, fz);
       if (rho)
         rho[c] = r;
-      ux[c] = u0;
-      uy[c] = u1;
-      uz[c] = u2;
+      ux[c] = u[0];
+      uy[c] = u[1];
+      uz[c] = u[2];
     }
   };
   // Eight consecutive cells from idx as one vector of cells: the sums and operations of span_with
@@ -695,17 +701,15 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   auto chunk_with = [&]<bool ConstF, bool Links>(std::size_t idx, const std::uint8_t* m,
                                                  const CellLinks* links) {
     const std::ptrdiff_t* off = Links ? links->read : slot;
-    V8 r = {}, jx = {}, jy = {}, jz = {};
-#pragma GCC unroll 19
-    for (int i = 0; i < Q; ++i) {
-      V8 p = load8(fd + std::ptrdiff_t(idx) + off[i]);
-      if constexpr (Links)
-        p += links->read_add[i];
-      r += p;
-      detail::add_scaled(d3q19::c[i][0], jx, p);
-      detail::add_scaled(d3q19::c[i][1], jy, p);
-      detail::add_scaled(d3q19::c[i][2], jz, p);
-    }
+    V8 r, jx, jy, jz;
+    detail::moment_sums_of<V8>(
+        [&](int i) __attribute__((always_inline)) {
+          V8 p = load8(fd + std::ptrdiff_t(idx) + off[i]);
+          if constexpr (Links)
+            p += links->read_add[i];
+          return p;
+        },
+        r, jx, jy, jz);
     V8 fx = {}, fy = {}, fz = {};
     if (ConstF) {
       fx += cf[0];
@@ -716,21 +720,15 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       fy = load8(force_[1].data() + idx);
       fz = load8(force_[2].data() + idx);
     }
-    const V8 inv = Real(1) / r;
-    V8 u0 = (jx + Real(0.5) * fx) * inv, u1 = (jy + Real(0.5) * fy) * inv, u2 = (jz + Real(0.5) * fz) * inv;
-    if (force && extra != Real(0)) {
-      u0 += extra * fx / r;
-      u1 += extra * fy / r;
-      u2 += extra * fz / r;
-    }
+    const auto u = velocity_of(r, jx, jy, jz, fx, fy, fz);
     M8 keep;
     for (int k = 0; k < 8; ++k)
       keep[k] = (m[k] & bits) ? I(-1) : I(0);
     if (rho)
       store8(rho + idx, keep, r);
-    store8(ux + idx, keep, u0);
-    store8(uy + idx, keep, u1);
-    store8(uz + idx, keep, u2);
+    store8(ux + idx, keep, u[0]);
+    store8(uy + idx, keep, u[1]);
+    store8(uz + idx, keep, u[2]);
   };
   auto span = [&](std::size_t idx, std::size_t len, const CellLinks* links = nullptr) {
     if (const_force) {
@@ -748,6 +746,14 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   const std::size_t row = index(0, y, z);
   const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
   const CellLinks* links = links_.empty() ? nullptr : &links_[row_links(y, z)];
+  // Cell x of the row through its class's links (odd time: an x face or a face row), or through
+  // populations() on a lattice too thin for the link table.
+  auto face = [&](std::size_t c) {
+    if (!links)
+      cell(row + c);
+    else
+      span(row + c, 1, &links[c == 0 ? 0 : c + 1 == nx_ ? 2 : 1]);
+  };
   // Rows of at least 8 cells with the links of their interior: in chunks of 8 consecutive cells,
   // every chunk that holds a sampled cell computed whole as one vector of cells (per cell the sums
   // and the operations of the span, so the same bits), its sampled cells stored (the others keep
@@ -772,12 +778,8 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     }
     if (!even)
       for (const std::size_t c : {std::size_t(0), nx_ - 1})
-        if (mask[row + c] & bits) {
-          if (!links)
-            cell(row + c);
-          else
-            span(row + c, 1, &links[c == 0 ? 0 : 2]);
-        }
+        if (mask[row + c] & bits)
+          face(c);
     return;
   }
   std::size_t x = 0;
@@ -798,12 +800,6 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     // has face links throughout.
     const std::size_t lo = even ? x : std::max<std::size_t>(x, 1);
     const std::size_t hi = even ? x1 : std::min(x1, nx_ - 1);
-    auto face = [&](std::size_t c) {
-      if (!links)
-        cell(row + c);
-      else
-        span(row + c, 1, &links[c == 0 ? 0 : c + 1 == nx_ ? 2 : 1]);
-    };
     for (std::size_t c = x; c < lo; ++c)
       face(c);
     if (lo < hi)

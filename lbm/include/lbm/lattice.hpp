@@ -92,9 +92,9 @@ public:
   }
   // The same at the cells whose mask entry (one byte per cell) is non-zero; the others keep their
   // values (read and written back unchanged in chunks of 8 cells: not for arrays another thread
-  // writes meanwhile). With
-  // force_weight w the velocity is (sum c f + w F)/rho: w = 1/2 is the velocity of the next
-  // collision, w = 1 the velocity after it (its post-collision momentum; Guo adds all of F).
+  // writes meanwhile). With force_weight w the velocity is (sum c f + w F)/rho: w = 1/2 is the
+  // velocity of the next collision, w = 1 the velocity after it (its post-collision momentum; Guo
+  // adds all of F).
   void compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz, const std::uint8_t* mask,
                            double force_weight = 0.5) const;
 
