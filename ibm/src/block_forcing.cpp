@@ -20,22 +20,26 @@ inline int wrap(int i, int n) {
 // vector loop (KernelTraits::weights, the values axis_stencil starts from, with the same
 // operations in each lane); axis_stencil itself is taken only where a wall drops a node, the one
 // case in which it changes them (a periodic axis only wraps the nodes, done below).
-// With `rows` (forcing_k), a marker whose stencil needs no wall, wrap or clamp on any axis (the
-// common case: `plain`) gets its row weights and row starts (s.w3, s.i3, sized by the caller)
-// here directly, the values forcing_k's general construction gives it; the others get the
-// block-local nodes (s.first) for that construction. Returns the number of plain markers.
+// From them, per marker, the W^2 (z, y) row weights w_z w_y with their row starts, and the W x
+// weights on W consecutive nodes from the row start (`rows`; s.w3, s.i3). A wall on x cuts a
+// stencil: its nodes beyond the wall carry weight 0 and were clamped into the block, so the row
+// start is moved to keep the nodes with weight inside W consecutive ones. Without `rows` (a block
+// that wraps a periodic x axis whole, or is narrower than W) the W^3 weights and nodes. A marker
+// whose stencil needs no wall, wrap or clamp on any axis (the common case) gets its rows at once,
+// the values of the general construction.
 template <Kernel K>
-std::size_t block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
-                           double inv_h, const GridBlock& b, const MarkerSet& m, std::size_t first,
-                           std::size_t last, bool rows, BlockForcingScratch& s) {
+void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic, double inv_h,
+                    const GridBlock& b, const MarkerSet& m, std::size_t first, std::size_t last, bool rows,
+                    BlockForcingScratch& s) {
   constexpr int W = KernelTraits<K>::width;
   constexpr int W2 = W * W;
+  constexpr int W3 = W2 * W;
   const std::size_t count = last - first;
   const std::size_t nx = std::size_t(b.n[0]), nxy = nx * std::size_t(b.n[1]);
   s.w.resize(count * 3 * W);
   s.first.resize(count * 3 * W);
-  s.plain.assign(count, 0);
-  std::size_t plain_count = 0;
+  s.w3.resize(count * (rows ? W2 + W : W3));
+  s.i3.resize(count * (rows ? W2 : W3));
   if constexpr (KernelTraits<K>::vector_weights) {
     s.lo.resize(count * 3);
     s.wv.resize(count * 3 * W);
@@ -90,8 +94,6 @@ std::size_t block_stencils(const std::array<int, 3>& grid_n, const std::array<bo
               wl[kz * W + ky] = wa[2 * W + kz] * wa[W + ky];
               il[kz * W + ky] = i0 + std::uint32_t(std::size_t(kz) * nxy + std::size_t(ky) * nx);
             }
-          s.plain[l] = 1;
-          ++plain_count;
           continue;
         }
       }
@@ -124,39 +126,7 @@ std::size_t block_stencils(const std::array<int, 3>& grid_n, const std::array<bo
         s.first[(l * 3 + std::size_t(a)) * W + std::size_t(k)] = li;
       }
     }
-  }
-  return plain_count;
-}
-
-template <Kernel K>
-BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
-                             double spacing, GridBlock& b, MarkerSet& m, std::size_t first, std::size_t last,
-                             const ForcingConfig& cfg, BlockForcingScratch& s) {
-  constexpr int W = KernelTraits<K>::width;
-  constexpr int W3 = W * W * W;
-  const double inv_h = 1.0 / spacing;
-  const double area_to_volume = inv_h * inv_h; // dV_l/h^3 = A_l/h^2
-  const double inv_response = 1.0 / cfg.response;
-  const std::size_t nx = std::size_t(b.n[0]), nxy = nx * std::size_t(b.n[1]);
-  const std::size_t count = last - first;
-  // Per marker, the W^2 (z, y) row weights w_z w_y with their row starts, and the W x weights on
-  // W consecutive nodes from the row start. A wall on x cuts a stencil: its nodes beyond the wall
-  // carry weight 0 and were clamped into the block, so the row start is moved to keep the nodes
-  // with weight inside W consecutive ones. A block that wraps a periodic x axis whole (or is
-  // narrower than W) takes the general path with W^3 indices.
-  const bool rows = !(periodic[0] && b.n[0] == grid_n[0]) && b.n[0] >= W;
-  constexpr int W2 = W * W;
-  if (rows) {
-    s.w3.resize(count * (W2 + W));
-    s.i3.resize(count * W2);
-  } else {
-    s.w3.resize(count * W3);
-    s.i3.resize(count * W3);
-  }
-  const std::size_t plain = block_stencils<K>(grid_n, periodic, inv_h, b, m, first, last, rows, s);
-  for (std::size_t l = 0; l < count && plain < count; ++l) {
-    if (s.plain[l])
-      continue; // built by block_stencils
+    // The rows (or the W^3 nodes) from the per-axis nodes and weights.
     const double* w = &s.w[l * 3 * W];
     const int* ix = &s.first[l * 3 * W];
     if (rows) {
@@ -186,21 +156,38 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
           il[kz * W + ky] = std::uint32_t(std::size_t(ix[2 * W + kz]) * nxy + std::size_t(ix[W + ky]) * nx +
                                           std::size_t(x0));
         }
-      continue;
-    }
-    double* wl = &s.w3[l * W3];
-    std::uint32_t* il = &s.i3[l * W3];
-    int k = 0;
-    for (int kz = 0; kz < W; ++kz)
-      for (int ky = 0; ky < W; ++ky) {
-        const double wyz = w[2 * W + kz] * w[W + ky];
-        const std::size_t oy = std::size_t(ix[2 * W + kz]) * nxy + std::size_t(ix[W + ky]) * nx;
-        for (int kx = 0; kx < W; ++kx, ++k) {
-          wl[k] = wyz * w[kx];
-          il[k] = std::uint32_t(oy + std::size_t(ix[kx]));
+    } else {
+      double* wl = &s.w3[l * W3];
+      std::uint32_t* il = &s.i3[l * W3];
+      int k = 0;
+      for (int kz = 0; kz < W; ++kz)
+        for (int ky = 0; ky < W; ++ky) {
+          const double wyz = w[2 * W + kz] * w[W + ky];
+          const std::size_t oy = std::size_t(ix[2 * W + kz]) * nxy + std::size_t(ix[W + ky]) * nx;
+          for (int kx = 0; kx < W; ++kx, ++k) {
+            wl[k] = wyz * w[kx];
+            il[k] = std::uint32_t(oy + std::size_t(ix[kx]));
+          }
         }
-      }
+    }
   }
+}
+
+template <Kernel K>
+BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic,
+                             double spacing, GridBlock& b, MarkerSet& m, std::size_t first, std::size_t last,
+                             const ForcingConfig& cfg, BlockForcingScratch& s) {
+  constexpr int W = KernelTraits<K>::width;
+  constexpr int W3 = W * W * W;
+  const double inv_h = 1.0 / spacing;
+  const double area_to_volume = inv_h * inv_h; // dV_l/h^3 = A_l/h^2
+  const double inv_response = 1.0 / cfg.response;
+  const std::size_t count = last - first;
+  // The rows of the stencils (block_stencils), unless the block wraps a periodic x axis whole or is
+  // narrower than W.
+  const bool rows = !(periodic[0] && b.n[0] == grid_n[0]) && b.n[0] >= W;
+  constexpr int W2 = W * W;
+  block_stencils<K>(grid_n, periodic, inv_h, b, m, first, last, rows, s);
   // The block's velocity, interleaved (x, y, z, 0 per node): a node's three components in one
   // 4-wide vector.
   double* u4 = b.u.data();
@@ -341,6 +328,14 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
   return r;
 }
 
+// The scatter at one grid value: the force takes the velocity change over the response (the
+// forcing's f += S F, block_forcing.hpp), then the velocity its new value v.
+template <class Real>
+inline void scatter_value(Real& u, Real& f, double v, double inv_response) {
+  f = Real(double(f) + (v - double(u)) * inv_response);
+  u = Real(v);
+}
+
 template <class Real, class Fn>
 void for_block(const GridView<Real>& g, const GridBlock& b, Fn&& fn) {
   std::size_t k = 0;
@@ -381,11 +376,8 @@ template <class Real>
 void GridBlock::scatter(const GridView<Real>& g) const {
   const double inv_response = 1.0 / response;
   for_block(g, *this, [&](std::size_t k, std::size_t i) {
-    for (int a = 0; a < 3; ++a) {
-      const double v = u[4 * k + std::size_t(a)];
-      g.force[a][i] = Real(double(g.force[a][i]) + (v - double(g.u[a][i])) * inv_response);
-      g.u[a][i] = Real(v);
-    }
+    for (int a = 0; a < 3; ++a)
+      scatter_value(g.u[a][i], g.force[a][i], u[4 * k + std::size_t(a)], inv_response);
   });
 }
 
@@ -417,7 +409,8 @@ template <class Real>
 void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const {
   const double inv_response = 1.0 / response;
   for (std::size_t r = 0; r < n_runs; ++r) {
-    // The force lines of a run a few runs ahead (read here first); speed only.
+    // The force lines of a run a few runs ahead again (the gather's prefetch of them may have been
+    // evicted during the sweeps; 3 % of the forcing without it); speed only.
     if (r + 4 < n_runs)
       for (int a = 0; a < 3; ++a) {
         const std::size_t c4 = runs[r + 4].cell, last = c4 + runs[r + 4].count - 1;
@@ -427,11 +420,8 @@ void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size
     const std::size_t c = runs[r].cell;
     const double* bu = u.data() + 4 * std::size_t(runs[r].offset);
     for (std::uint32_t k = 0; k < runs[r].count; ++k)
-      for (int a = 0; a < 3; ++a) {
-        const double v = bu[4 * k + std::size_t(a)];
-        g.force[a][c + k] = Real(double(g.force[a][c + k]) + (v - double(g.u[a][c + k])) * inv_response);
-        g.u[a][c + k] = Real(v);
-      }
+      for (int a = 0; a < 3; ++a)
+        scatter_value(g.u[a][c + k], g.force[a][c + k], bu[4 * k + std::size_t(a)], inv_response);
   }
 }
 
