@@ -24,20 +24,22 @@ struct Case {
   std::array<double, 3> force{1e-4, -2e-4, 3e-5};
 };
 
-// Random populations near rest, a random force field that equals `force` on the mask, and a
-// mask of random balls and single cells (faces and edges included).
-void prepare(Lattice<double>& lat, const Case& c, std::uint32_t seed) {
+// Random populations near rest and a random force field that equals `force` on the mask (or,
+// with force_on_mask false, is random everywhere), in double or float.
+template <class Real = double>
+void prepare(Lattice<Real>& lat, const Case& c, std::uint32_t seed, bool force_on_mask = true) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-0.02, 0.02), r(0.98, 1.02), fr(-1e-4, 1e-4);
   for (std::size_t idx = 0; idx < lat.cells(); ++idx)
     for (int a = 0; a < 3; ++a)
-      lat.force(a)[idx] = c.mask[idx] ? c.force[a] : fr(rng);
-  std::vector<Macroscopic<double>> m(lat.cells());
+      lat.force(a)[idx] = force_on_mask && c.mask[idx] ? Real(c.force[a]) : Real(fr(rng));
+  std::vector<Macroscopic<Real>> m(lat.cells());
   for (auto& v : m)
-    v = {r(rng), {u(rng), u(rng), u(rng)}};
+    v = {Real(r(rng)), {Real(u(rng)), Real(u(rng)), Real(u(rng))}};
   lat.initialise([&](int x, int y, int z) { return m[lat.index(x, y, z)]; });
 }
 
+// A mask of random balls and single cells (faces and edges included).
 std::vector<std::uint8_t> random_mask(const std::array<int, 3>& n, std::uint32_t seed) {
   std::mt19937 rng(seed);
   const std::size_t cells = std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]);
@@ -199,15 +201,7 @@ void expect_masked_moments_equal(const std::array<int, 3>& n, int walls) {
   }
   std::fill(c.mask.begin(), c.mask.end(), std::uint8_t(1));
   Lattice<Real> lat(c.cfg);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-0.02, 0.02), r(0.98, 1.02), fr(-1e-4, 1e-4);
-  for (std::size_t idx = 0; idx < lat.cells(); ++idx)
-    for (int a = 0; a < 3; ++a)
-      lat.force(a)[idx] = Real(fr(rng));
-  std::vector<Macroscopic<Real>> m0(lat.cells());
-  for (auto& v : m0)
-    v = {Real(r(rng)), {Real(u(rng)), Real(u(rng)), Real(u(rng))}};
-  lat.initialise([&](int x, int y, int z) { return m0[lat.index(x, y, z)]; });
+  prepare(lat, c, 5, false);
   std::vector<Real> v[4];
   for (auto& a : v)
     a.assign(lat.cells(), Real(0));
