@@ -1,7 +1,8 @@
 // The system state and the staged step (step/): the stage order and listing, body kinematics from
-// time, the internal-fluid momentum of a sphere whose support spans a whole periodic axis, the
-// forcing without the fluid stage before it, the same bits for any thread count with overlapping
-// supports, and the memory estimate's refusal.
+// time, the internal-fluid momentum (a sphere whose support spans a whole periodic axis; spheres
+// across periodic faces, against a sum over every cell), the forcing without the fluid stage before
+// it, the same bits for any thread count with overlapping supports, and the memory estimate's
+// refusal.
 #include "coupling/errors.hpp"
 #include "coupling/step/stages.hpp"
 
@@ -113,6 +114,60 @@ TEST(BodyLoads, InternalMomentumUsesTheMinimumImageWhenTheSupportSpansThePeriod)
   const double volume = 4.0 / 3.0 * std::numbers::pi * (64.0 + 1.0);
   EXPECT_NEAR(state.internal_p[0][0] / (U * volume), 1.0, 0.003); // the grid sum of phi, to O(dx^2 / a^2)
   EXPECT_NEAR(state.internal_p[0][1], 0.0, 1e-3 * U * volume);
+}
+
+TEST(BodyLoads, InternalMomentumIsTheWeightedSumOverEveryCellOfTheSphere) {
+  // Spheres inside a periodic box and across its faces and a corner (support boxes that cross a
+  // periodic face without spanning the axis), in a fluid with a velocity that varies from cell to
+  // cell: P and L equal the sums of phi u and phi r x u over every cell of the lattice (r the
+  // minimum image from the centre), taken here cell by cell over the whole box from the velocity
+  // the stage read. Only the order of the sums differs: a relative 1e-12 of the sums of |terms|.
+  const int n = 24;
+  std::vector<SphereInit> init;
+  for (const auto& p : {std::array<double, 3>{11.3, 12.6, 10.9}, std::array<double, 3>{0.4, 12.2, 23.1},
+                        std::array<double, 3>{23.6, 0.3, 0.8}}) {
+    SphereInit s;
+    s.position = {p[0], p[1], p[2]};
+    s.radius = s.input_radius = 3.7;
+    s.velocity = {0.001, -0.002, 0.0005};
+    s.density = 2.0;
+    init.push_back(s);
+  }
+  auto state = make_state(periodic(n), init);
+  state.fluid->initialise([&](int x, int y, int z) {
+    return lbm::Macroscopic<double>{1.0,
+                                    {0.01 * std::sin(0.3 * y + 0.1 * z), 0.008 * std::cos(0.2 * x - 0.4 * z),
+                                     0.005 * std::sin(0.5 * x + 0.3 * y)}};
+  });
+  auto step = make_coupled_step(state);
+  step.advance(state);
+  const auto& lat = *state.fluid;
+  for (std::size_t i = 0; i < init.size(); ++i) {
+    // The centre the stage measured from: the one the supports were planned at (the particle stage
+    // has moved the sphere since).
+    const auto& ball = state.supports.sphere_ball[i];
+    const Eigen::Vector3d c(ball[0], ball[1], ball[2]);
+    const double a = state.spheres.radius[i];
+    Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero(), Pabs = P, Labs = L;
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          Eigen::Vector3d r(x - c[0], y - c[1], z - c[2]);
+          for (int ax = 0; ax < 3; ++ax)
+            r[ax] -= n * std::round(r[ax] / n);
+          const double phi = std::clamp(a + 0.5 - r.norm(), 0.0, 1.0);
+          const std::size_t idx = lat.index(x, y, z);
+          const Eigen::Vector3d u(lat.velocity(0)[idx], lat.velocity(1)[idx], lat.velocity(2)[idx]);
+          P += phi * u;
+          L += phi * r.cross(u);
+          Pabs += phi * u.cwiseAbs();
+          Labs += phi * r.cwiseAbs().norm() * u.norm() * Eigen::Vector3d::Ones();
+        }
+    for (int ax = 0; ax < 3; ++ax) {
+      EXPECT_NEAR(state.internal_p[i][ax], P[ax], 1e-12 * Pabs[ax]) << "sphere " << i << " axis " << ax;
+      EXPECT_NEAR(state.internal_l[i][ax], L[ax], 1e-12 * Labs[ax]) << "sphere " << i << " axis " << ax;
+    }
+  }
 }
 
 // The force field, the velocity in the supports and the spheres' motion of two states, to the bit.

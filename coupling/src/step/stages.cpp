@@ -550,10 +550,11 @@ private:
       const Eigen::Vector3d c = s.spheres.position[i];
       const double a = s.spheres.radius[i];
       const int nbx = sb[1] - sb[0] + 1, nby = sb[3] - sb[2] + 1;
-      Eigen::Vector3d P = Eigen::Vector3d::Zero(), L = Eigen::Vector3d::Zero();
+      double p0 = 0.0, p1 = 0.0, p2 = 0.0, l0 = 0.0, l1 = 0.0, l2 = 0.0; // P and L
+      const double* vel[3] = {lat.velocity(0), lat.velocity(1), lat.velocity(2)};
       // Over the support's runs (which hold every cell with phi > 0), in z, y, x order as a box would.
       // Only the part of a run within a + 1/2 of the centre (plus a cell each side) can have
-      // phi > 0: the same cells, in the same order, as the whole run would give.
+      // phi > 0: the cells whose terms are summed (those of phi = 0 among them add zero).
       const double reach = a + 0.5;
       const bool wraps_x = s.box.periodic[0] && sb[1] - sb[0] + 1 >= n[0];
       const std::size_t k_end = s.supports.run_begin[i + 1];
@@ -563,20 +564,21 @@ private:
         // prefetchers nothing to follow (speed only).
         if (k + 4 < k_end)
           for (int ax = 0; ax < 3; ++ax) {
-            const double* v = lat.velocity(ax) + s.supports.runs[k + 4].cell;
+            const double* v = vel[ax] + s.supports.runs[k + 4].cell;
             __builtin_prefetch(v, 0);
             __builtin_prefetch(v + s.supports.runs[k + 4].count - 1, 0);
           }
         const int lx0 = int(run.offset % std::uint32_t(nbx)),
                   ly = int((run.offset / std::uint32_t(nbx)) % std::uint32_t(nby)),
                   lz = int(run.offset / (std::uint32_t(nbx) * std::uint32_t(nby)));
+        // The offsets along y and z hold for the whole run (the minimum image as for a cell).
+        double ry = sb[2] + ly - c[1], rz = sb[4] + lz - c[2];
+        if (s.box.periodic[1] && std::abs(ry) > 0.5 * n[1])
+          ry -= n[1] * std::round(ry / n[1]);
+        if (s.box.periodic[2] && std::abs(rz) > 0.5 * n[2])
+          rz -= n[2] * std::round(rz / n[2]);
         std::uint32_t q0 = 0, q1 = run.count;
         if (!wraps_x) {
-          double ry = sb[2] + ly - c[1], rz = sb[4] + lz - c[2];
-          if (s.box.periodic[1] && std::abs(ry) > 0.5 * n[1])
-            ry -= n[1] * std::round(ry / n[1]);
-          if (s.box.periodic[2] && std::abs(rz) > 0.5 * n[2])
-            rz -= n[2] * std::round(rz / n[2]);
           const double room = reach * reach - ry * ry - rz * rz;
           if (room <= 0.0)
             continue;
@@ -584,22 +586,48 @@ private:
           q0 = std::uint32_t(std::clamp(std::floor(c[0] - h - x0) - 1.0, 0.0, double(run.count)));
           q1 = std::uint32_t(std::clamp(std::ceil(c[0] + h - x0) + 2.0, 0.0, double(run.count)));
         }
+        if (q0 >= q1)
+          continue;
+        const double ryz2 = ry * ry + rz * rz;
+        // Per cell: phi, then phi u into P and phi (r x u) into L. Along x the offset grows with q, so
+        // a run needs the minimum image only if one of its ends does: such runs (boxes across a
+        // periodic x face) take it per cell; the others are summed as vectors of cells (a fixed
+        // order of sums for a given build: the same for any thread count).
+        const double* vx = vel[0] + run.cell;
+        const double* vy = vel[1] + run.cell;
+        const double* vz = vel[2] + run.cell;
+        const double rx0 = double(sb[0] + lx0) - c[0];
+        const bool image_x =
+            s.box.periodic[0] && (std::abs(rx0 + q0) > 0.5 * n[0] || std::abs(rx0 + (q1 - 1)) > 0.5 * n[0]);
+        if (image_x) {
+          for (std::uint32_t q = q0; q < q1; ++q) {
+            double rx = rx0 + q;
+            if (std::abs(rx) > 0.5 * n[0])
+              rx -= n[0] * std::round(rx / n[0]);
+            const double phi = std::clamp(a + 0.5 - std::sqrt(rx * rx + ryz2), 0.0, 1.0);
+            p0 += phi * vx[q];
+            p1 += phi * vy[q];
+            p2 += phi * vz[q];
+            l0 += phi * (ry * vz[q] - rz * vy[q]);
+            l1 += phi * (rz * vx[q] - rx * vz[q]);
+            l2 += phi * (rx * vy[q] - ry * vx[q]);
+          }
+          continue;
+        }
+#pragma omp simd reduction(+ : p0, p1, p2, l0, l1, l2)
         for (std::uint32_t q = q0; q < q1; ++q) {
-          Eigen::Vector3d r(sb[0] + lx0 + int(q) - c[0], sb[2] + ly - c[1], sb[4] + lz - c[2]);
-          for (int ax = 0; ax < 3; ++ax)
-            if (s.box.periodic[ax] && std::abs(r[ax]) > 0.5 * n[ax])
-              r[ax] -= n[ax] * std::round(r[ax] / n[ax]);
-          const double phi = std::clamp(a + 0.5 - r.norm(), 0.0, 1.0);
-          if (phi == 0.0)
-            continue;
-          const std::size_t idx = run.cell + q;
-          const Eigen::Vector3d u(lat.velocity(0)[idx], lat.velocity(1)[idx], lat.velocity(2)[idx]);
-          P += phi * u;
-          L += phi * r.cross(u);
+          const double rx = rx0 + q;
+          const double phi = std::clamp(a + 0.5 - std::sqrt(rx * rx + ryz2), 0.0, 1.0);
+          p0 += phi * vx[q];
+          p1 += phi * vy[q];
+          p2 += phi * vz[q];
+          l0 += phi * (ry * vz[q] - rz * vy[q]);
+          l1 += phi * (rz * vx[q] - rx * vz[q]);
+          l2 += phi * (rx * vy[q] - ry * vx[q]);
         }
       }
-      s.internal_p[i] = P;
-      s.internal_l[i] = L;
+      s.internal_p[i] = Eigen::Vector3d(p0, p1, p2);
+      s.internal_l[i] = Eigen::Vector3d(l0, l1, l2);
     }
     if (!s.have_internal) { // first step: no earlier value, no correction
       s.prev_internal_p = s.internal_p;
