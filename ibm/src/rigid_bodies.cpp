@@ -61,36 +61,48 @@ void RigidBodies::set_state(std::size_t b, const Vec3& c, const Mat3& r, const V
   rotation[b] = r;
 }
 
+namespace {
+void pose_body(const RigidBodies& bodies, MarkerSet& m, std::size_t b) {
+  const MarkerTemplate& t = bodies.templates[bodies.template_id[b]];
+  const Mat3& R = bodies.rotation[b];
+  const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
+  const double vx = bodies.velocity[0][b], vy = bodies.velocity[1][b], vz = bodies.velocity[2][b];
+  const double wx = bodies.omega[0][b], wy = bodies.omega[1][b], wz = bodies.omega[2][b];
+  const std::size_t first = bodies.marker_begin[b];
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    const double px = t.position[0][k], py = t.position[1][k], pz = t.position[2][k];
+    // r = R x_t is the lab-frame arm X - c.
+    const double rx = R[0] * px + R[1] * py + R[2] * pz;
+    const double ry = R[3] * px + R[4] * py + R[5] * pz;
+    const double rz = R[6] * px + R[7] * py + R[8] * pz;
+    const std::size_t l = first + k;
+    m.position[0][l] = cx + rx;
+    m.position[1][l] = cy + ry;
+    m.position[2][l] = cz + rz;
+    m.u_target[0][l] = vx + (wy * rz - wz * ry);
+    m.u_target[1][l] = vy + (wz * rx - wx * rz);
+    m.u_target[2][l] = vz + (wx * ry - wy * rx);
+    m.area[l] = t.area[k];
+    m.body[l] = static_cast<std::int32_t>(b);
+  }
+}
+} // namespace
+
 void pose_markers(const RigidBodies& bodies, MarkerSet& m) {
   const std::size_t total = bodies.marker_count();
   if (m.size() != total)
     m.resize(total);
   const auto nb = static_cast<std::ptrdiff_t>(bodies.size());
 #pragma omp parallel for schedule(dynamic, 16) if (std::ptrdiff_t(m.size()) > parallel_min_markers)
-  for (std::ptrdiff_t b = 0; b < nb; ++b) {
-    const MarkerTemplate& t = bodies.templates[bodies.template_id[b]];
-    const Mat3& R = bodies.rotation[b];
-    const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
-    const double vx = bodies.velocity[0][b], vy = bodies.velocity[1][b], vz = bodies.velocity[2][b];
-    const double wx = bodies.omega[0][b], wy = bodies.omega[1][b], wz = bodies.omega[2][b];
-    const std::size_t first = bodies.marker_begin[b];
-    for (std::size_t k = 0; k < t.size(); ++k) {
-      const double px = t.position[0][k], py = t.position[1][k], pz = t.position[2][k];
-      // r = R x_t is the lab-frame arm X - c.
-      const double rx = R[0] * px + R[1] * py + R[2] * pz;
-      const double ry = R[3] * px + R[4] * py + R[5] * pz;
-      const double rz = R[6] * px + R[7] * py + R[8] * pz;
-      const std::size_t l = first + k;
-      m.position[0][l] = cx + rx;
-      m.position[1][l] = cy + ry;
-      m.position[2][l] = cz + rz;
-      m.u_target[0][l] = vx + (wy * rz - wz * ry);
-      m.u_target[1][l] = vy + (wz * rx - wx * rz);
-      m.u_target[2][l] = vz + (wx * ry - wy * rx);
-      m.area[l] = t.area[k];
-      m.body[l] = static_cast<std::int32_t>(b);
-    }
-  }
+  for (std::ptrdiff_t b = 0; b < nb; ++b)
+    pose_body(bodies, m, std::size_t(b));
+}
+
+void pose_markers(const RigidBodies& bodies, MarkerSet& m, std::size_t first, std::size_t last) {
+  if (m.size() != bodies.marker_count())
+    throw std::invalid_argument("ibm::pose_markers: marker set not sized for these bodies");
+  for (std::size_t b = first; b < last; ++b)
+    pose_body(bodies, m, b);
 }
 
 void body_loads(const RigidBodies& bodies, const MarkerSet& m, double spacing, BodyLoads& out) {

@@ -1,11 +1,13 @@
-// Posing markers from rigid-body state, and per-body force and torque sums.
+// Posing markers from rigid-body state (all bodies or a range of them), and per-body force and
+// torque sums.
 #include "ibm/rigid_bodies.hpp"
 #include "ibm/sphere_surface.hpp"
 
-#include <gtest/gtest.h>
-
+#include <algorithm>
 #include <cmath>
+#include <gtest/gtest.h>
 #include <numbers>
+#include <stdexcept>
 
 namespace lbmix::ibm {
 namespace {
@@ -71,6 +73,38 @@ TEST(RigidBodies, PoseGivesRigidSurfaceVelocity) {
   EXPECT_NEAR(m.position[0][l], -1.0, 1e-15);
   EXPECT_NEAR(m.position[1][l], 3.0, 1e-15);
   EXPECT_NEAR(m.u_target[0][l], 0.05, 1e-16); // Ω × r = (0,0,-0.05) × (0,1,0) = (0.05,0,0)
+}
+
+TEST(RigidBodies, PosingARangeOfBodiesWritesTheirMarkersAsTheWholePoseDoesAndNoOthers) {
+  RigidBodies bodies;
+  const auto sphere = bodies.add_template(sphere_markers(3.0, 0.8));
+  for (int b = 0; b < 4; ++b)
+    bodies.add_body(sphere, {5.0 + b, 6.0 - b, 7.0 + 0.5 * b}, {0.01 * b, -0.002, 0.003},
+                    {0.001, -0.002 * b, 0.0005}, rotation_about_axis({0.0, 0.6, 0.8}, 0.3 * b));
+  MarkerSet whole, part;
+  pose_markers(bodies, whole);
+  part.resize(bodies.marker_count());
+  constexpr double sentinel = -12345.0;
+  for (int d = 0; d < 3; ++d)
+    std::fill(part.position[d].begin(), part.position[d].end(), sentinel);
+  pose_markers(bodies, part, 1, 3);
+  for (std::size_t l = 0; l < bodies.marker_count(); ++l) {
+    const bool posed = l >= bodies.marker_begin[1] && l < bodies.marker_begin[3];
+    for (int d = 0; d < 3; ++d) {
+      if (posed) {
+        EXPECT_EQ(part.position[d][l], whole.position[d][l]) << l;
+        EXPECT_EQ(part.u_target[d][l], whole.u_target[d][l]) << l;
+      } else {
+        EXPECT_EQ(part.position[d][l], sentinel) << l;
+      }
+    }
+    if (posed) {
+      EXPECT_EQ(part.area[l], whole.area[l]);
+      EXPECT_EQ(part.body[l], whole.body[l]);
+    }
+  }
+  MarkerSet small;
+  EXPECT_THROW(pose_markers(bodies, small, 0, 1), std::invalid_argument); // not sized for the bodies
 }
 
 TEST(RigidBodies, LoadsAreMinusTheMarkerForceAndTorque) {

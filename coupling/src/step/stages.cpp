@@ -222,7 +222,13 @@ public:
     }
     // u* = (sum c f + F_body)/rho at the coming supports, where the step resets the last forcing's
     // force to the body force: the velocity the collision after this step produces (stages.hpp).
-    ibm::pose_markers(s.bodies, s.markers);
+    // The plan needs the posed markers of the other bodies (the impeller) only: the spheres' supports
+    // follow from their centres, and the forcing poses each sphere's markers right before its own
+    // forcing (where they are then read from cache).
+    if (s.markers.size() != s.bodies.marker_count())
+      ibm::pose_markers(s.bodies, s.markers);
+    else
+      ibm::pose_markers(s.bodies, s.markers, s.spheres.size(), s.body_count());
     plan_supports(s);
     auto& mask = s.supports.mask;
     s.fluid->step({mask.data(), s.config.body_force, 1.0, kSupportBit, mask.data()});
@@ -306,6 +312,7 @@ public:
           const std::size_t n_runs = s.supports.run_begin[i + 1] - s.supports.run_begin[i];
           w.block.gather(g, runs, n_runs);
           const std::size_t b = s.sphere_body[i], m0 = s.bodies.marker_begin[b];
+          ibm::pose_markers(s.bodies, s.markers, b, b + 1);
           const auto r =
               ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, w.block, s.markers, m0,
                                         m0 + s.bodies.marker_count(b), fc, w.scratch);
@@ -502,8 +509,8 @@ private:
   std::array<int, 3> m_{1, 1, 1}; // cells per axis (set by colour_cells)
   StageInfo info_{"ib_forcing", "ibm",
                   "u* in the coming supports, body poses and velocities, last step's supports",
-                  "force density (body force + IB force in the supports), velocity in the supports, marker "
-                  "forces, supports"};
+                  "force density (body force + IB force in the supports), velocity in the supports, the "
+                  "spheres' markers (posed), marker forces, supports"};
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -62,6 +62,9 @@ struct RigidBodies {
 // resizes `m` to bodies.marker_count() (allocation only when the count grows). Does not touch
 // u_interp or force. Parallel over bodies; the result does not depend on the thread count.
 void pose_markers(const RigidBodies& bodies, MarkerSet& m);
+// The same for the markers of bodies [first, last) only, serially (for a caller that poses each
+// body where it uses it). Pre: m.size() == bodies.marker_count().
+void pose_markers(const RigidBodies& bodies, MarkerSet& m, std::size_t first, std::size_t last);
 
 // Hydrodynamic force and torque on each body (about its centre): the reaction of the marker forces,
 // F_b = -Σ_l F_l ΔV_l and T_b = -Σ_l (X_l - c_b) × F_l ΔV_l over the body's markers, ΔV_l = A_l h

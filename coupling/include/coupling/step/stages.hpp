@@ -8,8 +8,9 @@
 //                      supports
 //                      One fused collide-and-stream (lbm::Lattice::step) with the force density of
 //                      the previous step (Guo forcing); walls by half-way bounce-back. With IB bodies
-//                      the markers are posed and the coming forcing's supports planned first, so that
-//                      the step samples the velocity the following collision produces,
+//                      the markers of the bodies other than spheres are posed (the spheres' supports
+//                      follow from their centres) and the coming forcing's supports planned first, so
+//                      that the step samples the velocity the following collision produces,
 //                      u* = (sum c f + F_body)/rho (its post-collision momentum), at the support cells
 //                      plane by plane while the planes are in cache (lbm::Lattice::VelocitySample),
 //                      and resets the IB part of the force in the last supports row by row once the
@@ -18,7 +19,8 @@
 //                      runs the second with the body force alone).
 //   2. ib_forcing      reads: u* in the coming supports, body poses and velocities, last step's
 //                      supports; writes: force density (body force + IB force in the supports),
-//                      velocity in the supports, marker forces, supports, no-slip error
+//                      velocity in the supports, the spheres' markers (posed, each right before its
+//                      forcing), marker forces, supports, no-slip error
 //                      The planned supports become the current ones (without the fluid stage before
 //                      it, it plans, resets the last supports' force and samples u* itself: the same
 //                      values); the markers of every body are driven to the rigid surface velocity by
