@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
 #include <numbers>
@@ -229,9 +230,61 @@ TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
 
+// Sets the force density of every cell to the body force: no IB force left anywhere.
+class BodyForceOnlyStage final : public Stage {
+public:
+  const StageInfo& info() const override { return info_; }
+  void run(SystemState& s, StepReport&) override {
+    for (int a = 0; a < 3; ++a)
+      std::fill(s.fluid->force(a), s.fluid->force(a) + s.fluid->cells(), s.config.body_force[std::size_t(a)]);
+  }
+
+private:
+  StageInfo info_{"body_force_only", "fluid", "", "force density"};
+};
+
+TEST(IbForcing, ASecondFluidStageBeforeTheForcingRunsWithTheBodyForceAlone) {
+  // A forcing's force acts in the one fluid step after it: with two fluid stages before the forcing,
+  // the second collides with the body force alone (stages.hpp): the same bits as the stage list
+  // that clears the force everywhere between the two. Spheres whose supports overlap and a
+  // rotating paddle, in a body force.
+  auto c = periodic(24, 0.8);
+  c.body_force = {2e-6, -1e-6, 3e-6};
+  std::vector<SphereInit> spheres(2);
+  spheres[0].position = {15.2, 12.3, 11.8};
+  spheres[1].position = {15.6, 12.1, 18.4};
+  for (auto& sp : spheres) {
+    sp.radius = sp.input_radius = 3.0;
+    sp.density = 1.5;
+  }
+  const BodyInit paddle = rotating_paddle(0.004);
+  auto a = make_state(c, spheres, {paddle});
+  auto b = make_state(c, spheres, {paddle});
+  TimeStep step_a, step_b;
+  for (int k = 0; k < 2; ++k) {
+    auto& step = k == 0 ? step_a : step_b;
+    auto& st = k == 0 ? a : b;
+    step.add(make_fluid_stage());
+    if (k == 1)
+      step.add(std::make_unique<BodyForceOnlyStage>());
+    step.add(make_fluid_stage());
+    step.add(make_ib_forcing_stage());
+    step.add(make_body_loads_stage());
+    step.add(make_particle_stage(st));
+    step.add(make_body_kinematics_stage());
+  }
+  for (int k = 0; k < 4; ++k) {
+    step_a.advance(a);
+    step_b.advance(b);
+    expect_same_state(a, b, "step " + std::to_string(k));
+  }
+  EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
+}
+
 TEST(IbForcing, TheMaskMarksExactlyTheSupportsInAnyStageOrder) {
   // After every step the mask's support bit marks exactly the cells of the supports it names (the
-  // current ones, or the plan of a fluid stage not adopted yet) and no reset bit is left: the
+  // current ones, or the plan of a fluid stage not adopted yet), no reset bit is left and no IB force
+  // outside the supports: the
   // coupled step; the forcing first and the fluid stage last (the forcing then replans over a plan
   // not adopted); two fluid stages before the forcing, the spheres moved between them. A sphere
   // driven across the cells, a settling one and a rotating paddle, whose supports move.
@@ -283,13 +336,18 @@ TEST(IbForcing, TheMaskMarksExactlyTheSupportsInAnyStageOrder) {
           want[r.cell + q] = 1;
       for (const auto idx : named.body_cells)
         want[idx] = 1;
-      std::size_t wrong = 0, reset_left = 0;
+      // A cell outside every support holds the body force alone.
+      std::size_t wrong = 0, reset_left = 0, force_left = 0;
       for (std::size_t i = 0; i < want.size(); ++i) {
         wrong += (sup.mask[i] & 1) != want[i];
         reset_left += (sup.mask[i] & 2) != 0;
+        if (!(sup.mask[i] & 1))
+          for (int a = 0; a < 3; ++a)
+            force_left += st.fluid->force(a)[i] != st.config.body_force[std::size_t(a)];
       }
       EXPECT_EQ(wrong, 0u) << "order " << order << ", step " << k;
       EXPECT_EQ(reset_left, 0u) << "order " << order << ", step " << k;
+      EXPECT_EQ(force_left, 0u) << "order " << order << ", step " << k;
     }
     EXPECT_GT(st.spheres.position[0][0], spheres[0].position[0] + 1.0) << "order " << order;
   }
