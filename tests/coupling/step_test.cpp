@@ -197,11 +197,9 @@ private:
   StageInfo info_{"fluid", "fluid", "populations", "populations"};
 };
 
-TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
-  // The coupled step plans the supports and samples u* inside the fluid step; a stage list without
-  // the fluid stage leaves the forcing to plan, reset and sample itself: the same values, to the bit
-  // (stages.hpp). Two spheres whose supports overlap, one of them inside the stencils of a rotating
-  // paddle (forced before the spheres, by the global forcing onto the grid), in a body force.
+// Two spheres whose supports overlap, one of them inside the stencils of a rotating paddle (forced
+// before the spheres, by the global forcing onto the grid), in a body force: a periodic 24^3 box.
+SystemState overlapping_spheres_and_paddle() {
   auto c = periodic(24, 0.8);
   c.body_force = {2e-6, -1e-6, 3e-6};
   std::vector<SphereInit> spheres(2);
@@ -211,9 +209,15 @@ TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
     sp.radius = sp.input_radius = 3.0;
     sp.density = 1.5;
   }
-  const BodyInit paddle = rotating_paddle(0.004); // x = 12 at t = 0: 3.2 from the first sphere's centre
-  auto a = make_state(c, spheres, {paddle});
-  auto b = make_state(c, spheres, {paddle});
+  return make_state(c, spheres, {rotating_paddle(0.004)}); // x = 12 at t = 0: 3.2 from sphere 0
+}
+
+TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
+  // The coupled step plans the supports and samples u* inside the fluid step; a stage list without
+  // the fluid stage leaves the forcing to plan, reset and sample itself: the same values, to the bit
+  // (stages.hpp), in the case above.
+  auto a = overlapping_spheres_and_paddle();
+  auto b = overlapping_spheres_and_paddle();
   auto step_a = make_coupled_step(a);
   TimeStep step_b;
   step_b.add(std::make_unique<PlainFluidStage>());
@@ -246,20 +250,9 @@ private:
 TEST(IbForcing, ASecondFluidStageBeforeTheForcingRunsWithTheBodyForceAlone) {
   // A forcing's force acts in the one fluid step after it: with two fluid stages before the forcing,
   // the second collides with the body force alone (stages.hpp): the same bits as the stage list
-  // that clears the force everywhere between the two. Spheres whose supports overlap and a
-  // rotating paddle, in a body force.
-  auto c = periodic(24, 0.8);
-  c.body_force = {2e-6, -1e-6, 3e-6};
-  std::vector<SphereInit> spheres(2);
-  spheres[0].position = {15.2, 12.3, 11.8};
-  spheres[1].position = {15.6, 12.1, 18.4};
-  for (auto& sp : spheres) {
-    sp.radius = sp.input_radius = 3.0;
-    sp.density = 1.5;
-  }
-  const BodyInit paddle = rotating_paddle(0.004);
-  auto a = make_state(c, spheres, {paddle});
-  auto b = make_state(c, spheres, {paddle});
+  // that clears the force everywhere between the two, in the case above.
+  auto a = overlapping_spheres_and_paddle();
+  auto b = overlapping_spheres_and_paddle();
   TimeStep step_a, step_b;
   for (int k = 0; k < 2; ++k) {
     auto& step = k == 0 ? step_a : step_b;

@@ -596,34 +596,21 @@ private:
         if (q0 >= q1)
           continue;
         const double ryz2 = ry * ry + rz * rz;
-        // Per cell: phi, then phi u into P and phi (r x u) into L. Along x the offset grows with q, so
-        // a run needs the minimum image only if one of its ends does: such runs (boxes across a
-        // periodic x face) take it per cell; the others are summed as vectors of cells (a fixed
-        // order of sums for a given build: the same for any thread count).
+        // Per cell: phi, then phi u into P and phi (r x u) into L, summed as vectors of cells (a fixed
+        // order of sums for a given build: the same for any thread count). Along x the offset grows
+        // with q, so a run needs the minimum image only if one of its ends does: the runs of a box
+        // that spans the periodic x axis (clamped to [0, n), so |rx| < n: the image is rx -/+ n).
         const double* vx = vel[0] + run.cell;
         const double* vy = vel[1] + run.cell;
         const double* vz = vel[2] + run.cell;
-        const double rx0 = double(sb[0] + lx0) - c[0];
+        const double rx0 = double(sb[0] + lx0) - c[0], half_x = 0.5 * n[0];
         const bool image_x =
-            s.box.periodic[0] && (std::abs(rx0 + q0) > 0.5 * n[0] || std::abs(rx0 + (q1 - 1)) > 0.5 * n[0]);
-        if (image_x) {
-          for (std::uint32_t q = q0; q < q1; ++q) {
-            double rx = rx0 + q;
-            if (std::abs(rx) > 0.5 * n[0])
-              rx -= n[0] * std::round(rx / n[0]);
-            const double phi = std::clamp(a + 0.5 - std::sqrt(rx * rx + ryz2), 0.0, 1.0);
-            p0 += phi * vx[q];
-            p1 += phi * vy[q];
-            p2 += phi * vz[q];
-            l0 += phi * (ry * vz[q] - rz * vy[q]);
-            l1 += phi * (rz * vx[q] - rx * vz[q]);
-            l2 += phi * (rx * vy[q] - ry * vx[q]);
-          }
-          continue;
-        }
+            s.box.periodic[0] && (std::abs(rx0 + q0) > half_x || std::abs(rx0 + (q1 - 1)) > half_x);
 #pragma omp simd reduction(+ : p0, p1, p2, l0, l1, l2)
         for (std::uint32_t q = q0; q < q1; ++q) {
-          const double rx = rx0 + q;
+          double rx = rx0 + q;
+          if (image_x && std::abs(rx) > half_x)
+            rx -= std::copysign(double(n[0]), rx);
           const double phi = std::clamp(a + 0.5 - std::sqrt(rx * rx + ryz2), 0.0, 1.0);
           p0 += phi * vx[q];
           p1 += phi * vy[q];
