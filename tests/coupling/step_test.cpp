@@ -277,10 +277,10 @@ TEST(IbForcing, ASecondFluidStageBeforeTheForcingRunsWithTheBodyForceAlone) {
 TEST(IbForcing, TheMaskMarksExactlyTheSupportsInAnyStageOrder) {
   // After every step the mask's support bit marks exactly the cells of the supports it names (the
   // current ones, or the plan of a fluid stage not adopted yet), no reset bit is left and no IB force
-  // outside the supports: the
-  // coupled step; the forcing first and the fluid stage last (the forcing then replans over a plan
-  // not adopted); two fluid stages before the forcing, the spheres moved between them. A sphere
-  // driven across the cells, a settling one and a rotating paddle, whose supports move.
+  // outside the supports: the coupled step; the forcing first and the fluid stage last (the forcing
+  // then replans over a plan not adopted); two fluid stages before the forcing, the spheres moved
+  // between them. A sphere driven across the cells, a settling one and a rotating paddle, whose
+  // supports move.
   auto c = periodic(24, 0.8);
   c.gravity = {0.0, 0.0, -4e-4};
   std::vector<SphereInit> spheres(2);

@@ -70,11 +70,11 @@ void for_slabs(const lbm::Lattice<double>& lat, bool parallel, Fn&& fn) {
   }
 }
 
-// The coming forcing's supports at the bodies' current poses (markers posed) into sup.next, and
-// the mask moved from the last supports to them: kSupportBit on the coming ones, and, unless they
-// were reset already (a plan not adopted yet: a stage list that runs the fluid stage twice before
-// a forcing), kResetBit on the last ones, whose force stays until the fluid step or adopt_supports
-// resets it. The spheres' runs are found in parallel (contiguous ranges of spheres per thread,
+// The coming forcing's supports at the bodies' current poses (the other bodies' markers posed
+// here) into sup.next, and the mask moved from the last supports to them: kSupportBit on the coming
+// ones, and, unless they were reset already (a plan not adopted yet: a stage list that runs the
+// fluid stage twice before a forcing), kResetBit on the last ones, whose force stays until the
+// fluid step or adopt_supports resets it. The spheres' runs are found in parallel (contiguous ranges of spheres per thread,
 // joined in sphere order: the same runs for any thread count).
 void plan_supports(SystemState& s) {
   auto& lat = *s.fluid;
@@ -150,12 +150,15 @@ void plan_supports(SystemState& s) {
         for (std::uint32_t k = 0; k < r.count; ++k)
           mask[r.cell + k] |= kSupportBit;
   });
-  // Other bodies (the impeller): the stencil cells of their posed markers, with the stencils the
-  // transfer itself uses (so that no cell the forcing reads or writes is left unmarked).
+  // Other bodies (the impeller): the stencil cells of their markers, posed here (the spheres'
+  // markers are posed by the forcing, each right before its own forcing, where they are then read
+  // from cache), with the stencils the transfer itself uses (so that no cell the forcing reads or
+  // writes is left unmarked).
   next.body_cells.clear();
   const std::size_t first_other = s.spheres.size();
   if (first_other == s.body_count())
     return;
+  ibm::pose_markers(s.bodies, s.markers, first_other, s.body_count());
   const int w = ibm::kernel_width(s.config.kernel);
   const std::size_t m_end = s.markers.size();
   for (std::size_t m = s.bodies.marker_begin[first_other]; m < m_end; ++m) {
@@ -222,13 +225,6 @@ public:
     }
     // u* = (sum c f + F_body)/rho at the coming supports, where the step resets the last forcing's
     // force to the body force: the velocity the collision after this step produces (stages.hpp).
-    // The plan needs the posed markers of the other bodies (the impeller) only: the spheres' supports
-    // follow from their centres, and the forcing poses each sphere's markers right before its own
-    // forcing (where they are then read from cache).
-    if (s.markers.size() != s.bodies.marker_count())
-      ibm::pose_markers(s.bodies, s.markers);
-    else
-      ibm::pose_markers(s.bodies, s.markers, s.spheres.size(), s.body_count());
     plan_supports(s);
     auto& mask = s.supports.mask;
     s.fluid->step({mask.data(), s.config.body_force, 1.0, kSupportBit, mask.data()});
@@ -253,10 +249,8 @@ public:
     // The fluid stage planned the supports and sampled u* there; without it (a stage list without
     // the fluid stage, or a step begun elsewhere), plan and sample here, the same values.
     const bool sampled = s.supports.planned_step == s.step;
-    if (!sampled) {
-      ibm::pose_markers(s.bodies, s.markers);
+    if (!sampled)
       plan_supports(s);
-    }
     adopt_supports(s);
     if (!sampled)
       lat.compute_macroscopic(nullptr, lat.velocity(0), lat.velocity(1), lat.velocity(2),
