@@ -24,9 +24,10 @@ inline int wrap(int i, int n) {
 // weights on W consecutive nodes from the row start (`rows`; s.w3, s.i3). A wall on x cuts a
 // stencil: its nodes beyond the wall carry weight 0 and were clamped into the block, so the row
 // start is moved to keep the nodes with weight inside W consecutive ones. Without `rows` (a block
-// that wraps a periodic x axis whole, or is narrower than W) the W^3 weights and nodes. A marker
-// whose stencil needs no wall, wrap or clamp on any axis (the common case) gets its rows at once,
-// the values of the general construction.
+// that wraps a periodic x axis whole, or is narrower than W) the W^3 weights and nodes. The markers
+// whose stencils need no wall, wrap or clamp on any axis (the common case) get their rows at once,
+// the values of the general construction, in a first loop over all markers; the general
+// construction then runs over the others only (s.general).
 template <Kernel K>
 void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>& periodic, double inv_h,
                     const GridBlock& b, const MarkerSet& m, std::size_t first, std::size_t last, bool rows,
@@ -66,37 +67,64 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
       }
     }
   }
-  for (std::size_t l = 0; l < count; ++l) {
-    if constexpr (KernelTraits<K>::vector_weights)
-      if (rows) {
-        int li0[3];
-        bool plain = true;
-        for (int a = 0; a < 3; ++a) {
-          const int lo = s.lo[std::size_t(a) * count + l];
-          li0[a] = lo - b.lo[a];
-          plain = plain && (periodic[a] || (lo >= 0 && lo + W <= grid_n[a])) &&
-                  !(periodic[a] && b.n[a] == grid_n[a]) && li0[a] >= 0 && li0[a] + W <= b.n[a];
-        }
-        if (plain) {
-          double wa[3 * W]; // in registers (the stores below could alias the scratch)
-          for (int a = 0; a < 3; ++a)
-            for (int k = 0; k < W; ++k)
-              wa[a * W + k] = s.wv[(std::size_t(a) * W + std::size_t(k)) * count + l];
-          std::copy(wa, wa + 3 * W, &s.w[l * 3 * W]);
-          double* wl = &s.w3[l * (W2 + W)];
-          std::uint32_t* il = &s.i3[l * W2];
-          for (int kx = 0; kx < W; ++kx)
-            wl[W2 + kx] = wa[kx];
-          const std::uint32_t i0 =
-              std::uint32_t(std::size_t(li0[2]) * nxy + std::size_t(li0[1]) * nx + std::size_t(li0[0]));
-          for (int kz = 0; kz < W; ++kz)
-            for (int ky = 0; ky < W; ++ky) {
-              wl[kz * W + ky] = wa[2 * W + kz] * wa[W + ky];
-              il[kz * W + ky] = i0 + std::uint32_t(std::size_t(kz) * nxy + std::size_t(ky) * nx);
-            }
-          continue;
-        }
+  // The plain markers (no wall, wrap or clamp on any axis) in one loop over local copies of the
+  // bounds and scratch pointers (the stores below could otherwise alias them: reloaded per
+  // marker); `general` lists the others, for the construction below.
+  s.general.clear();
+  s.general.reserve(count); // no allocation once grown
+  bool fast = false;
+  if constexpr (KernelTraits<K>::vector_weights)
+    fast = rows;
+  if (fast) {
+    int lo_min[3], lo_max[3], blo[3];
+    for (int a = 0; a < 3; ++a) {
+      blo[a] = b.lo[a];
+      // plain along a: lo - b.lo in [0, b.n - W], and on a wall axis lo in [0, grid_n - W]; never
+      // on a periodic axis the block spans whole
+      const bool full = periodic[a] && b.n[a] == grid_n[a];
+      lo_min[a] = periodic[a] ? b.lo[a] : std::max(0, b.lo[a]);
+      lo_max[a] = periodic[a] ? b.lo[a] + b.n[a] - W : std::min(grid_n[a], b.lo[a] + b.n[a]) - W;
+      if (full)
+        lo_max[a] = lo_min[a] - 1;
+    }
+    const int* __restrict lx = s.lo.data();
+    const int* __restrict ly = lx + count;
+    const int* __restrict lz = ly + count;
+    const double* __restrict wv = s.wv.data();
+    double* __restrict w_all = s.w.data();
+    double* __restrict w3 = s.w3.data();
+    std::uint32_t* __restrict i3 = s.i3.data();
+    const std::uint32_t unx = std::uint32_t(nx), unxy = std::uint32_t(nxy);
+    for (std::size_t l = 0; l < count; ++l) {
+      const int lo[3] = {lx[l], ly[l], lz[l]};
+      if (lo[0] < lo_min[0] || lo[0] > lo_max[0] || lo[1] < lo_min[1] || lo[1] > lo_max[1] ||
+          lo[2] < lo_min[2] || lo[2] > lo_max[2]) {
+        s.general.push_back(std::uint32_t(l));
+        continue;
       }
+      double wa[3 * W];
+      for (int a = 0; a < 3; ++a)
+        for (int k = 0; k < W; ++k)
+          wa[a * W + k] = wv[(std::size_t(a) * W + std::size_t(k)) * count + l];
+      double* wl = w_all + l * 3 * W;
+      for (int k = 0; k < 3 * W; ++k)
+        wl[k] = wa[k];
+      double* rw = w3 + l * (W2 + W);
+      std::uint32_t* ri = i3 + l * W2;
+      for (int kx = 0; kx < W; ++kx)
+        rw[W2 + kx] = wa[kx];
+      const std::uint32_t i0 = std::uint32_t(lo[2] - blo[2]) * unxy + std::uint32_t(lo[1] - blo[1]) * unx +
+                               std::uint32_t(lo[0] - blo[0]);
+      for (int kz = 0; kz < W; ++kz)
+        for (int ky = 0; ky < W; ++ky) {
+          rw[kz * W + ky] = wa[2 * W + kz] * wa[W + ky];
+          ri[kz * W + ky] = i0 + std::uint32_t(kz) * unxy + std::uint32_t(ky) * unx;
+        }
+    }
+  }
+  const std::size_t n_general = fast ? s.general.size() : count;
+  for (std::size_t q = 0; q < n_general; ++q) {
+    const std::size_t l = fast ? std::size_t(s.general[q]) : q;
     for (int a = 0; a < 3; ++a) {
       double* wa = &s.w[(l * 3 + std::size_t(a)) * W];
       int lo = 0;

@@ -91,12 +91,13 @@ struct BlockForcingResult {
 
 // Scratch of block_direct_forcing (one per thread; reused without allocation).
 struct BlockForcingScratch {
-  std::vector<double> w;         // 3 axes x width weights per marker
-  std::vector<int> first;        // 3 x width block-local node indices per marker
-  std::vector<int> lo;           // per axis and marker, the first node of the unbounded lattice
-  std::vector<double> wv;        // per axis, weight and marker: the unbounded lattice's weights
-  std::vector<double> w3;        // per marker: width^2 row weights and width x weights (or width^3)
-  std::vector<std::uint32_t> i3; // per marker: width^2 row starts (or width^3 block indices)
+  std::vector<double> w;              // 3 axes x width weights per marker
+  std::vector<int> first;             // 3 x width block-local node indices per marker
+  std::vector<int> lo;                // per axis and marker, the first node of the unbounded lattice
+  std::vector<double> wv;             // per axis, weight and marker: the unbounded lattice's weights
+  std::vector<double> w3;             // per marker: width^2 row weights and width x weights (or width^3)
+  std::vector<std::uint32_t> i3;      // per marker: width^2 row starts (or width^3 block indices)
+  std::vector<std::uint32_t> general; // the markers whose rows need the general construction
 };
 
 // Pre: every marker's stencil lies inside the block (the coupling's support box: the body, the
