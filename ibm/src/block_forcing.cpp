@@ -69,13 +69,14 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
   }
   // The plain markers (no wall, wrap or clamp on any axis) in one loop over local copies of the
   // bounds and scratch pointers (the stores below could otherwise alias them: reloaded per
-  // marker); `general` lists the others, for the construction below.
+  // marker); `general` lists the others (all markers without the row fast path), for the
+  // construction below.
   s.general.clear();
   s.general.reserve(count); // no allocation once grown
-  bool fast = false;
-  if constexpr (KernelTraits<K>::vector_weights)
-    fast = rows;
-  if (fast) {
+  if (!(KernelTraits<K>::vector_weights && rows)) {
+    for (std::size_t l = 0; l < count; ++l)
+      s.general.push_back(std::uint32_t(l));
+  } else {
     int lo_min[3], lo_max[3], blo[3];
     for (int a = 0; a < 3; ++a) {
       blo[a] = b.lo[a];
@@ -122,9 +123,8 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
         }
     }
   }
-  const std::size_t n_general = fast ? s.general.size() : count;
-  for (std::size_t q = 0; q < n_general; ++q) {
-    const std::size_t l = fast ? std::size_t(s.general[q]) : q;
+  for (const std::uint32_t marker : s.general) {
+    const std::size_t l = marker;
     for (int a = 0; a < 3; ++a) {
       double* wa = &s.w[(l * 3 + std::size_t(a)) * W];
       int lo = 0;

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <memory>
 #include <numbers>
 #include <omp.h>
 #include <sstream>
@@ -212,6 +213,36 @@ SystemState overlapping_spheres_and_paddle() {
   return make_state(c, spheres, {rotating_paddle(0.004)}); // x = 12 at t = 0: 3.2 from sphere 0
 }
 
+// The stages `first`, then the coupled step's stages after its fluid stage (forcing, body loads,
+// particles, body kinematics) for `s`.
+TimeStep fluid_stages_then_the_rest(std::vector<std::unique_ptr<Stage>> first, const SystemState& s) {
+  TimeStep step;
+  for (auto& stage : first)
+    step.add(std::move(stage));
+  step.add(make_ib_forcing_stage());
+  step.add(make_body_loads_stage());
+  step.add(make_particle_stage(s));
+  step.add(make_body_kinematics_stage());
+  return step;
+}
+
+// Advances a with step_a and b with step_b side by side, `steps` times, expecting the same state
+// after each step.
+void expect_same_steps(SystemState& a, TimeStep& step_a, SystemState& b, TimeStep& step_b, int steps) {
+  for (int k = 0; k < steps; ++k) {
+    step_a.advance(a);
+    step_b.advance(b);
+    expect_same_state(a, b, "step " + std::to_string(k));
+  }
+}
+
+template <class... S>
+std::vector<std::unique_ptr<Stage>> stages(std::unique_ptr<S>... s) {
+  std::vector<std::unique_ptr<Stage>> v;
+  (v.push_back(std::move(s)), ...);
+  return v;
+}
+
 TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
   // The coupled step plans the supports and samples u* inside the fluid step; a stage list without
   // the fluid stage leaves the forcing to plan, reset and sample itself: the same values, to the bit
@@ -219,17 +250,8 @@ TEST(IbForcing, WithoutTheFluidStageBeforeItPlansAndSamplesTheSameValues) {
   auto a = overlapping_spheres_and_paddle();
   auto b = overlapping_spheres_and_paddle();
   auto step_a = make_coupled_step(a);
-  TimeStep step_b;
-  step_b.add(std::make_unique<PlainFluidStage>());
-  step_b.add(make_ib_forcing_stage());
-  step_b.add(make_body_loads_stage());
-  step_b.add(make_particle_stage(b));
-  step_b.add(make_body_kinematics_stage());
-  for (int k = 0; k < 6; ++k) {
-    step_a.advance(a);
-    step_b.advance(b);
-    expect_same_state(a, b, "step " + std::to_string(k));
-  }
+  auto step_b = fluid_stages_then_the_rest(stages(std::make_unique<PlainFluidStage>()), b);
+  expect_same_steps(a, step_a, b, step_b, 6);
   EXPECT_NE(a.loads.torque[2][2], 0.0); // the paddle stirs
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
@@ -253,24 +275,10 @@ TEST(IbForcing, ASecondFluidStageBeforeTheForcingRunsWithTheBodyForceAlone) {
   // that clears the force everywhere between the two, in the case above.
   auto a = overlapping_spheres_and_paddle();
   auto b = overlapping_spheres_and_paddle();
-  TimeStep step_a, step_b;
-  for (int k = 0; k < 2; ++k) {
-    auto& step = k == 0 ? step_a : step_b;
-    auto& st = k == 0 ? a : b;
-    step.add(make_fluid_stage());
-    if (k == 1)
-      step.add(std::make_unique<BodyForceOnlyStage>());
-    step.add(make_fluid_stage());
-    step.add(make_ib_forcing_stage());
-    step.add(make_body_loads_stage());
-    step.add(make_particle_stage(st));
-    step.add(make_body_kinematics_stage());
-  }
-  for (int k = 0; k < 4; ++k) {
-    step_a.advance(a);
-    step_b.advance(b);
-    expect_same_state(a, b, "step " + std::to_string(k));
-  }
+  auto step_a = fluid_stages_then_the_rest(stages(make_fluid_stage(), make_fluid_stage()), a);
+  auto step_b = fluid_stages_then_the_rest(
+      stages(make_fluid_stage(), std::make_unique<BodyForceOnlyStage>(), make_fluid_stage()), b);
+  expect_same_steps(a, step_a, b, step_b, 4);
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
 

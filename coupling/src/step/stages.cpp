@@ -74,8 +74,8 @@ void for_slabs(const lbm::Lattice<double>& lat, bool parallel, Fn&& fn) {
 // here) into sup.next, and the mask moved from the last supports to them: kSupportBit on the coming
 // ones, and, unless they were reset already (a plan not adopted yet: a stage list that runs the
 // fluid stage twice before a forcing), kResetBit on the last ones, whose force stays until the
-// fluid step or adopt_supports resets it. The spheres' runs are found in parallel (contiguous ranges of spheres per thread,
-// joined in sphere order: the same runs for any thread count).
+// fluid step or adopt_supports resets it. The spheres' runs are found in parallel (contiguous
+// ranges of spheres per thread, joined in sphere order: the same runs for any thread count).
 void plan_supports(SystemState& s) {
   auto& lat = *s.fluid;
   auto& sup = s.supports;
