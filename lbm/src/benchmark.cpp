@@ -1,5 +1,6 @@
 #include "lbm/benchmark.hpp"
 
+#include "lbm/aligned_buffer.hpp"
 #include "lbm/lattice.hpp"
 #include "lbm/memory_bandwidth.hpp"
 
@@ -21,6 +22,7 @@ struct Measured {
   double mlups_mean; // all blocks
   double seconds;
   double bytes_per_cell_storage;
+  double huge_page_fraction; // of the lattice's arrays in transparent huge pages (aligned_buffer.hpp)
 };
 
 template <class Real>
@@ -63,8 +65,11 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
     best = std::min(best, dt);
   }
   const double cells = double(lat.cells());
+  // The lattice is the only large allocation alive here: the process's huge pages are its own.
+  const double storage = Lattice<Real>::bytes_per_cell(lc) * cells;
+  const double huge = std::min(1.0, double(anon_huge_page_bytes()) / storage);
   return {cells * per_block / best * 1e-6, cells * per_block * blocks / sec * 1e-6, sec,
-          Lattice<Real>::bytes_per_cell(lc)};
+          Lattice<Real>::bytes_per_cell(lc), huge};
 }
 
 Measured time_precision(const BenchmarkConfig& cfg, bool use_float, int prefetch_bytes) {
@@ -124,7 +129,9 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
     if (do_double) {
       log(fmt::format("  lattice {}^3 double {} ...", cfg.size, to_string(cfg.collision)));
       const Measured m = time_precision(cfg, false, cfg.prefetch_bytes);
-      log(fmt::format("  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s)", m.mlups, m.mlups_mean, m.seconds));
+      log(fmt::format(
+          "  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s); {:.0f} % of the lattice in huge pages", m.mlups,
+          m.mlups_mean, m.seconds, 100.0 * m.huge_page_fraction));
       first = m.mlups;
       if (t == threads) {
         mlups_d_full = m.mlups;
@@ -136,6 +143,7 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
         }
         out.emplace_back("mlups_mean_double", m.mlups_mean);
         out.emplace_back("bytes_per_cell_double", m.bytes_per_cell_storage);
+        out.emplace_back("huge_page_fraction_double", m.huge_page_fraction);
       } else {
         out.emplace_back("mlups_double" + suffix, m.mlups);
       }
@@ -143,7 +151,9 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
     if (do_float && (t == threads || !do_double)) {
       log(fmt::format("  lattice {}^3 float {} ...", cfg.size, to_string(cfg.collision)));
       const Measured m = time_precision(cfg, true, cfg.prefetch_bytes);
-      log(fmt::format("  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s)", m.mlups, m.mlups_mean, m.seconds));
+      log(fmt::format(
+          "  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s); {:.0f} % of the lattice in huge pages", m.mlups,
+          m.mlups_mean, m.seconds, 100.0 * m.huge_page_fraction));
       if (!do_double)
         first = m.mlups;
       if (t == threads) {
@@ -156,6 +166,7 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
         }
         out.emplace_back("mlups_mean_float", m.mlups_mean);
         out.emplace_back("bytes_per_cell_float", m.bytes_per_cell_storage);
+        out.emplace_back("huge_page_fraction_float", m.huge_page_fraction);
       } else {
         out.emplace_back("mlups_float" + suffix, m.mlups);
       }
