@@ -64,7 +64,7 @@ ForcingReport forcing_k(const GridView<Real>& g, const SpreadPlan& plan, MarkerS
   for (int it = 0;; ++it) {
     if (it == cfg.max_iterations && !cfg.measure_final_error)
       break;
-    detail::interpolate_k<K>(g, m);
+    detail::interpolate_k<K>(g, m, parallel_min_transfer_markers);
     report.history.push_back(no_slip_error(m));
     if (it == cfg.max_iterations || report.history.back().max < cfg.tolerance)
       break;
@@ -75,7 +75,7 @@ ForcingReport forcing_k(const GridView<Real>& g, const SpreadPlan& plan, MarkerS
         m.force[d][l] += dF[d];
     }
     // f += S ΔF, u += response · S ΔF (the multidirect correction of Breugem 2012).
-    detail::spread_k<K>(g, plan, m, increment, 1.0, cfg.response);
+    detail::spread_k<K>(g, plan, m, increment, 1.0, cfg.response, parallel_min_transfer_markers);
     ++report.iterations;
   }
   if (!report.history.empty())

@@ -25,7 +25,8 @@ inline Stencil3<K> stencil_of(const GridView<Real>& g, double inv_h, double px, 
 
 // U_l = Σ w u for every marker. Reads g.u, m.position; writes m.u_interp.
 template <Kernel K, class Real>
-void interpolate_k(const GridView<Real>& g, MarkerSet& m) {
+void interpolate_k(const GridView<Real>& g, MarkerSet& m,
+                   std::ptrdiff_t min_parallel = parallel_min_markers) {
   constexpr int W = KernelTraits<K>::width;
   const double inv_h = 1.0 / g.spacing;
   const std::size_t nx = static_cast<std::size_t>(g.n[0]);
@@ -34,7 +35,7 @@ void interpolate_k(const GridView<Real>& g, MarkerSet& m) {
   const Real* uy = g.u[1];
   const Real* uz = g.u[2];
   const auto count = static_cast<std::ptrdiff_t>(m.size());
-#pragma omp parallel for schedule(static) if (count > parallel_min_markers)
+#pragma omp parallel for schedule(static) if (count > min_parallel)
   for (std::ptrdiff_t l = 0; l < count; ++l) {
     const Stencil3<K> s = stencil_of<K>(g, inv_h, m.position[0][l], m.position[1][l], m.position[2][l]);
     double ax = 0.0, ay = 0.0, az = 0.0;
@@ -62,7 +63,7 @@ void interpolate_k(const GridView<Real>& g, MarkerSet& m) {
 // marker, in the colour/brick order of the plan (see transfer.hpp). `source(l)` gives F_l.
 template <Kernel K, class Real, class Source>
 void spread_k(const GridView<Real>& g, const SpreadPlan& plan, const MarkerSet& m, Source source,
-              double force_scale, double velocity_scale) {
+              double force_scale, double velocity_scale, std::ptrdiff_t min_parallel = parallel_min_markers) {
   constexpr int W = KernelTraits<K>::width;
   const double inv_h = 1.0 / g.spacing;
   const double area_to_volume = force_scale * inv_h * inv_h; // times A_l: ΔV_l/h³ = A_l/h²
@@ -75,7 +76,7 @@ void spread_k(const GridView<Real>& g, const SpreadPlan& plan, const MarkerSet& 
   Real* uy = g.u[1];
   Real* uz = g.u[2];
   const bool correct = velocity_scale != 0.0;
-#pragma omp parallel if (static_cast <std::ptrdiff_t>(m.size()) > parallel_min_markers)
+#pragma omp parallel if (static_cast <std::ptrdiff_t>(m.size()) > min_parallel)
   for (int c = 0; c < SpreadPlan::num_colours; ++c) {
     const auto bricks = plan.bricks_of_colour(c);
     const auto nb = static_cast<std::ptrdiff_t>(bricks.size());

@@ -11,6 +11,7 @@
 #include <omp.h>
 
 #include <cstring>
+#include <span>
 #include <vector>
 
 namespace lbmix::ibm {
@@ -25,7 +26,7 @@ struct Outcome {
 };
 
 template <class Real>
-Outcome<Real> run(int threads, std::array<bool, 3> periodic, Kernel k) {
+Outcome<Real> run(int threads, std::array<bool, 3> periodic, Kernel k, std::size_t spheres) {
   omp_set_num_threads(threads);
   const std::array<int, 3> n{48, 40, 44};
   Grid<Real> grid(n, periodic, 1.0);
@@ -37,18 +38,24 @@ Outcome<Real> run(int threads, std::array<bool, 3> periodic, Kernel k) {
   // touching the walls there), and one close to the z = 0 face.
   const Vec3 centres[] = {{20.0, 20.0, 20.0}, {32.0, 20.0, 20.0}, {26.0, 30.4, 20.0},
                           {26.0, 25.0, 29.9}, {6.2, 6.1, 30.0},   {30.0, 12.0, 6.3}};
-  for (const Vec3& c : centres)
+  for (const Vec3& c : std::span(centres).first(spheres))
     bodies.add_body(tid, c, {rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01)},
                     {rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3)},
                     rotation_about_axis({0.6, 0.0, 0.8}, rng.uniform(0.0, 6.0)));
-  if (periodic[0])
+  if (periodic[0] && spheres > 4)
     bodies.centre[0][4] = 1.0; // across the x and y periodic faces
-  if (periodic[1])
+  if (periodic[1] && spheres > 4)
     bodies.centre[1][4] = -2.0;
   MarkerSet m;
   pose_markers(bodies, m);
-  // Enough markers that the loops really run in parallel (they go serial below the threshold).
-  EXPECT_GT(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
+  // Enough markers that the transfers really run in parallel; with all six spheres the other
+  // loops too (they go serial below their thresholds).
+  EXPECT_GT(static_cast<std::ptrdiff_t>(m.size()), parallel_min_transfer_markers);
+  if (spheres == std::size(centres)) {
+    EXPECT_GT(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
+  } else {
+    EXPECT_LE(static_cast<std::ptrdiff_t>(m.size()), parallel_min_markers);
+  }
   SpreadPlan plan;
   plan.build(n, periodic, 1.0, k, m, 8);
   ForcingConfig cfg;
@@ -84,11 +91,11 @@ void expect_same(const Outcome<Real>& a, const Outcome<Real>& b, const char* wha
 }
 
 template <class Real>
-void check(std::array<bool, 3> periodic, Kernel k, const char* what) {
+void check(std::array<bool, 3> periodic, Kernel k, const char* what, std::size_t spheres = 6) {
   const int saved = omp_get_max_threads();
-  const Outcome<Real> one = run<Real>(1, periodic, k);
-  const Outcome<Real> two = run<Real>(2, periodic, k);
-  const Outcome<Real> three = run<Real>(3, periodic, k);
+  const Outcome<Real> one = run<Real>(1, periodic, k, spheres);
+  const Outcome<Real> two = run<Real>(2, periodic, k, spheres);
+  const Outcome<Real> three = run<Real>(3, periodic, k, spheres);
   omp_set_num_threads(saved);
   expect_same(one, two, what);
   expect_same(one, three, what);
@@ -107,6 +114,10 @@ TEST(Determinism, WallsDoublePeskin) {
 }
 TEST(Determinism, MixedFloatLinear) {
   check<float>({true, false, false}, Kernel::Linear2, "mixed float linear2");
+}
+// Two spheres in contact (1 580 markers): parallel transfers, the other loops on one thread.
+TEST(Determinism, TwoSpheresParallelTransfersOnly) {
+  check<double>({true, true, true}, Kernel::Roma3, "two spheres roma3", 2);
 }
 
 } // namespace

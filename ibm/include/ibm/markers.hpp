@@ -22,6 +22,10 @@ namespace lbmix::ibm {
 // exceeds the work of a few thousand markers. Results do not depend on it (the loops are
 // deterministic for any thread count).
 inline constexpr std::ptrdiff_t parallel_min_markers = 4096;
+// The same for the direct forcing's interpolation and spreading over a whole marker set (the
+// impeller's): a marker's transfer visits 27 scattered nodes and computes its kernel weights, some
+// 50-70 ns, so two threads gain from about a thousand markers (the demo tank's impeller, 3 500).
+inline constexpr std::ptrdiff_t parallel_min_transfer_markers = 1024;
 
 struct MarkerSet {
   std::array<std::vector<double>, 3> position; // X_l, unwrapped (may lie outside a periodic box)
