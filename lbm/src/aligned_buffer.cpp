@@ -3,8 +3,20 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace lbmix::lbm {
+
+void advise_huge_pages(void* p, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  (void)madvise(p, bytes, MADV_HUGEPAGE); // advice only: on failure the pages stay small
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
 
 std::size_t anon_huge_page_bytes() {
   std::ifstream in("/proc/self/smaps_rollup");

@@ -13,11 +13,12 @@
 #include <cstdlib>
 #include <memory>
 #include <new>
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
 
 namespace lbmix::lbm {
+
+// Asks the kernel to back [p, p + bytes) with transparent huge pages (madvise MADV_HUGEPAGE); a
+// no-op where that is not available. Pre: p and bytes multiples of 2 MiB.
+void advise_huge_pages(void* p, std::size_t bytes);
 
 template <class T>
 class AlignedBuffer {
@@ -32,26 +33,14 @@ public:
     data_.reset(static_cast<T*>(std::aligned_alloc(align, bytes)));
     if (!data_)
       throw std::bad_alloc();
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (align == kHugePage)
-      (void)madvise(data_.get(), bytes, MADV_HUGEPAGE);
-#endif
+      advise_huge_pages(data_.get(), bytes);
   }
-  T* data() {
-    return data_.get();
-  }
-  const T* data() const {
-    return data_.get();
-  }
-  std::size_t size() const {
-    return size_;
-  }
-  T& operator[](std::size_t i) {
-    return data_[i];
-  }
-  const T& operator[](std::size_t i) const {
-    return data_[i];
-  }
+  T* data() { return data_.get(); }
+  const T* data() const { return data_.get(); }
+  std::size_t size() const { return size_; }
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
 
   static constexpr std::size_t alignment = 64;
   static constexpr std::size_t kHugePage = std::size_t(2) << 20;      // x86-64's PMD page
