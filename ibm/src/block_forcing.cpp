@@ -38,7 +38,6 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
   const std::size_t count = last - first;
   const std::size_t nx = std::size_t(b.n[0]), nxy = nx * std::size_t(b.n[1]);
   s.w.resize(count * 3 * W);
-  s.first.resize(count * 3 * W);
   s.w3.resize(count * (rows ? W2 + W : W3));
   s.i3.resize(count * (rows ? W2 : W3));
   if constexpr (KernelTraits<K>::vector_weights) {
@@ -125,6 +124,7 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
   }
   for (const std::uint32_t marker : s.general) {
     const std::size_t l = marker;
+    int ix[3 * W]; // per axis, the block-local nodes
     for (int a = 0; a < 3; ++a) {
       double* wa = &s.w[(l * 3 + std::size_t(a)) * W];
       int lo = 0;
@@ -151,12 +151,11 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
             throw std::invalid_argument("block_direct_forcing: a marker's stencil leaves its block");
           li = std::clamp(li, 0, b.n[a] - 1); // a dropped node beyond a wall: weight 0
         }
-        s.first[(l * 3 + std::size_t(a)) * W + std::size_t(k)] = li;
+        ix[a * W + k] = li;
       }
     }
     // The rows (or the W^3 nodes) from the per-axis nodes and weights.
     const double* w = &s.w[l * 3 * W];
-    const int* ix = &s.first[l * 3 * W];
     if (rows) {
       double* wl = &s.w3[l * (W2 + W)];
       std::uint32_t* il = &s.i3[l * W2];

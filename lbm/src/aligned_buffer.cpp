@@ -19,12 +19,13 @@ void advise_huge_pages(void* p, std::size_t bytes) {
 }
 
 std::size_t anon_huge_page_bytes() {
+  const std::string key = "AnonHugePages:";
   std::ifstream in("/proc/self/smaps_rollup");
   std::string line;
   while (std::getline(in, line)) {
-    if (line.rfind("AnonHugePages:", 0) != 0)
+    if (line.rfind(key, 0) != 0)
       continue;
-    std::istringstream fields(line.substr(14));
+    std::istringstream fields(line.substr(key.size()));
     std::size_t kib = 0;
     fields >> kib;
     return kib * 1024;

@@ -66,8 +66,7 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
   }
   const double cells = double(lat.cells());
   // The lattice is the only large allocation alive here: the process's huge pages are its own.
-  const double storage = Lattice<Real>::bytes_per_cell(lc) * cells;
-  const double huge = std::min(1.0, double(anon_huge_page_bytes()) / storage);
+  const double huge = std::min(1.0, double(anon_huge_page_bytes()) / double(lat.memory_bytes()));
   return {cells * per_block / best * 1e-6, cells * per_block * blocks / sec * 1e-6, sec,
           Lattice<Real>::bytes_per_cell(lc), huge};
 }

@@ -313,12 +313,7 @@ TEST(IbForcing, TheMaskMarksExactlyTheSupportsInAnyStageOrder) {
       step.add(make_body_kinematics_stage());
       step.add(make_fluid_stage());
     } else if (order == 2) {
-      step.add(make_fluid_stage());
-      step.add(make_fluid_stage());
-      step.add(make_ib_forcing_stage());
-      step.add(make_body_loads_stage());
-      step.add(make_particle_stage(st));
-      step.add(make_body_kinematics_stage());
+      step = fluid_stages_then_the_rest(stages(make_fluid_stage(), make_fluid_stage()), st);
     } else {
       step.add(make_fluid_stage());
       step.add(make_particle_stage(st));
