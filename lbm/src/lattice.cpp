@@ -1,6 +1,7 @@
 #include "lbm/lattice.hpp"
 
 #include "collision.hpp"
+#include "row_lanes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -122,15 +123,26 @@ inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&s
                           std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
                           Real* uy, Real* uz, const detail::CollisionParams<Real>& p);
 
+#if LBMIX_ROW_LANES
+template <class Real>
+using RowRest = detail::RowLanes<Real>;
+#else
+template <class Real>
+struct RowRest {}; // the row loops keep their tails
+#endif
+
 // One row segment [x0, x1) of cells that share the same link pattern: population i of cell x is
 // read from f[so[i] + x] + sa[i] and written to f[wo[i] + x] (plus wa[i]). In-place safe: the
-// set of locations a cell reads is exactly the set it writes, and no two cells share one.
+// set of locations a cell reads is exactly the set it writes, and no two cells share one. With
+// `rest` (where row_lanes.hpp is built), the cells past the segment's last whole vector of cells
+// from x0 are left to it. Inlined into the row step always (GCC's choice varied with the code
+// around it, and the float step ran a few per cent slower with a call).
 template <class Real, class Op, bool Force, bool StoreU>
-inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
-                            const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
-                            std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
-                            Real* uy, Real* uz, const detail::CollisionParams<Real>& p,
-                            std::ptrdiff_t prefetch) {
+LBMIX_KERNEL_INLINE void
+collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q], const std::ptrdiff_t (&wo)[Q],
+                const Real (&wa)[Q], std::ptrdiff_t x0, std::ptrdiff_t x1, const Real* fx, const Real* fy,
+                const Real* fz, Real* ux, Real* uy, Real* uz, const detail::CollisionParams<Real>& p,
+                std::ptrdiff_t prefetch, [[maybe_unused]] RowRest<Real>* rest = nullptr) {
   // Four cache lines of cells at a time; before each, the lines `prefetch` elements ahead in the 19
   // population streams (with intent to write: a step writes back the lines it reads, slot i of
   // the cells it reads slot opposite(i) of) and the force streams.
@@ -145,6 +157,14 @@ inline void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (
   bool shift = false;
   for (int i = 0; i < Q; ++i)
     shift = shift || sa[i] != Real(0) || wa[i] != Real(0);
+#if LBMIX_ROW_LANES
+  if (rest) {
+    const std::ptrdiff_t whole = x0 + (x1 - x0) / line * line;
+    if (whole < x1)
+      rest->add(so, sa, wo, wa, shift, whole, int(x1 - whole));
+    x1 = whole;
+  }
+#endif
   constexpr std::ptrdiff_t chunk = 4 * line; // four lines of cells per call (fewer loop tails)
   for (std::ptrdiff_t xc = x0; xc < x1; xc += chunk) {
     const std::ptrdiff_t xe = std::min(x1, xc + chunk);
@@ -345,13 +365,32 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     }
     // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
     // interior cells share one link pattern per row; rows of the same class share the patterns.
+    // The two face cells and the interior's tail run together after the interior's whole vectors
+    // (row_lanes.hpp; the local step keeps its tail, one segment's, in the row loop, where it runs
+    // as fast: measured).
     if (!links_.empty()) {
       const CellLinks* t = &links_[row_links(y, z)];
       const std::ptrdiff_t x0[3] = {0, 1, nx - 1}, x1[3] = {1, nx - 1, nx};
+      RowRest<Real> rest;
       for (int k = 0; k < 3; ++k)
         collide_segment<Real, Op, Force, StoreU>(f + row, t[k].read, t[k].read_add, t[k].write,
                                                  t[k].write_add, x0[k], x1[k], rfx, rfy, rfz, rux, ruy, ruz,
-                                                 params, prefetch);
+                                                 params, prefetch, &rest);
+#if LBMIX_ROW_LANES
+      rest.template run<Force, StoreU>(
+          f + row, rfx, rfy, rfz, rux, ruy, ruz,
+          [&](Real* g, const Real* gx, const Real* gy, const Real* gz, Real* gu, Real* gv, Real* gw) {
+            constexpr std::ptrdiff_t w = RowRest<Real>::width;
+            std::ptrdiff_t lo[Q];
+            Real zero[Q];
+            for (int i = 0; i < Q; ++i) {
+              lo[i] = i * w;
+              zero[i] = Real(0);
+            }
+            collide_cells<Real, Op, Force, StoreU, false>(g, lo, zero, lo, zero, 0, w, gx, gy, gz, gu, gv, gw,
+                                                          params);
+          });
+#endif
       return;
     }
     auto segment = [&](int x0, int x1) {

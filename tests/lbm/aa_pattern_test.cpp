@@ -145,6 +145,21 @@ TEST(AaPattern, MovingWallsAndMixedFacesMatchTwoArrayUpdate) {
   compare_with_reference(cfg, 6);
 }
 
+// Rows long enough for whole vectors of cells and a tail: at odd time 17 cells leave 7 tail cells
+// and the 2 face cells, more than one vector of doubles holds (row_lanes.hpp), here with moving
+// walls on the x faces (link terms on the face cells) and on z; 12 cells leave a tail of 2.
+TEST(AaPattern, LongRowsWithTailsAndMovingXWallsMatchTwoArrayUpdate) {
+  auto cfg = small({17, 4, 3});
+  cfg.boundaries.faces[XMinus].type = cfg.boundaries.faces[XPlus].type = FaceType::Wall;
+  cfg.boundaries.faces[XMinus].velocity = {0.0, 0.03, -0.02};
+  cfg.boundaries.faces[XPlus].velocity = {0.0, -0.01, 0.04};
+  cfg.boundaries.faces[ZMinus].type = cfg.boundaries.faces[ZPlus].type = FaceType::Wall;
+  cfg.boundaries.faces[ZPlus].velocity = {0.02, 0.0, 0.0};
+  compare_with_reference(cfg, 5);
+  auto periodic = small({12, 3, 4});
+  compare_with_reference(periodic, 4);
+}
+
 TEST(AaPattern, NarrowBoxesOfOneAndTwoCells) {
   auto cfg = small({1, 6, 2});
   cfg.boundaries.faces[YMinus].type = cfg.boundaries.faces[YPlus].type = FaceType::Wall;

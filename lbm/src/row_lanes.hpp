@@ -1,0 +1,167 @@
+#pragma once
+// The cells of a row that do not fill whole vectors of cells, computed as one or two vectors.
+//
+// The step's row loops run their cells in vectors of W cells (W = 64 bytes / sizeof(Real), the
+// AVX-512 width). At odd time (the neighbour step) a row leaves cells over: its two x face cells,
+// each a segment of its own link pattern, and the tail of its interior, (nx - 2) mod W cells. In
+// the row loops they run in scalar code (the face cells one by one, each with its loop's set-up),
+// several times the cost of a cell in a vector: a row of 152 cells in double has 144 cells in
+// vectors and 8 in scalar code. RowLanes collects them while the row's segments run (groups of
+// consecutive cells sharing a link pattern) and computes them afterwards, packed into the lanes
+// of whole vectors: per population a masked load for each group (its lanes only, the others at
+// rest: w_i, no force) into a local block of W cells, the row loop's own collision code over the
+// block, and a masked store per group. A cell computes the same bits in any lane of any vector
+// (the row loops are translation invariant, tested), and each cell reads and writes only its own
+// locations, so computing it after the rest of its row gives the values of computing it in the
+// row: the same bits.
+//
+// Built only with AVX-512 (the masked loads and stores); elsewhere the row loops keep their tails.
+#include "lbm/d3q19.hpp"
+
+#include <cstddef>
+#include <cstdint>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#define LBMIX_ROW_LANES 1
+#else
+#define LBMIX_ROW_LANES 0
+#endif
+
+namespace lbmix::lbm::detail {
+
+using d3q19::Q;
+
+#if LBMIX_ROW_LANES
+
+// Masked loads and stores of W lanes: lanes outside the mask are not read (no fault either) or not
+// written. `p` points at lane 0 (a lane outside the mask may lie outside the array).
+template <class Real>
+struct LaneMemory;
+
+template <>
+struct LaneMemory<double> {
+  using Mask = __mmask8;
+  typedef double V __attribute__((vector_size(64)));
+  static V load(V keep, Mask m, const double* p) { return V(_mm512_mask_loadu_pd(__m512d(keep), m, p)); }
+  static void store(double* p, Mask m, V x) { _mm512_mask_storeu_pd(p, m, __m512d(x)); }
+  static V blend(V a, Mask m, V b) { return V(_mm512_mask_mov_pd(__m512d(a), m, __m512d(b))); }
+};
+
+template <>
+struct LaneMemory<float> {
+  using Mask = __mmask16;
+  typedef float V __attribute__((vector_size(64)));
+  static V load(V keep, Mask m, const float* p) { return V(_mm512_mask_loadu_ps(__m512(keep), m, p)); }
+  static void store(float* p, Mask m, V x) { _mm512_mask_storeu_ps(p, m, __m512(x)); }
+  static V blend(V a, Mask m, V b) { return V(_mm512_mask_mov_ps(__m512(a), m, __m512(b))); }
+};
+
+template <class Real>
+struct RowLanes {
+  static constexpr int width = 64 / int(sizeof(Real));
+  // A row leaves at most three groups (two face cells and an interior tail, or one tail).
+  static constexpr int capacity = 4;
+  struct Group {
+    const std::ptrdiff_t* so; // the link pattern of collide_segment: read f[so[i] + x] + sa[i],
+    const Real* sa;           // write f[wo[i] + x] + wa[i]
+    const std::ptrdiff_t* wo;
+    const Real* wa;
+    bool shift; // wall terms to add
+    std::ptrdiff_t x;
+    int count; // cells x .. x + count - 1, fewer than `width`
+  };
+  Group group[capacity]{};
+  int n = 0;
+
+  void add(const std::ptrdiff_t* so, const Real* sa, const std::ptrdiff_t* wo, const Real* wa, bool shift,
+           std::ptrdiff_t x, int count) {
+    group[n++] = Group{so, sa, wo, wa, shift, x, count};
+  }
+
+  // The groups packed into vectors in their order (a group that does not fit the lanes left
+  // starts the next vector), each vector collided once by `kernel`, the list emptied. The kernel
+  // collides the W cells of a local block (the row loop's own code: kernel(g, fx, fy, fz, ux, uy,
+  // uz) with population i of lane k at g[i W + k]); the block is filled and emptied with whole
+  // vector stores and loads (a store of a few lanes followed by a load of all of them would wait
+  // for the store to reach the cache).
+  template <bool Force, bool StoreU, class Kernel>
+  __attribute__((noinline)) void run(Real* f, const Real* fx, const Real* fy, const Real* fz, Real* ux,
+                                     Real* uy, Real* uz, Kernel&& kernel) {
+    int g0 = 0;
+    while (g0 < n) {
+      int g1 = g0, lanes = 0;
+      while (g1 < n && lanes + group[g1].count <= width)
+        lanes += group[g1++].count;
+      collide<Force, StoreU>(g0, g1, f, fx, fy, fz, ux, uy, uz, kernel);
+      g0 = g1;
+    }
+    n = 0;
+  }
+
+private:
+  template <bool Force, bool StoreU, class Kernel>
+  void collide(int g0, int g1, Real* f, const Real* fx, const Real* fy, const Real* fz, Real* ux, Real* uy,
+               Real* uz, Kernel& kernel) {
+    using M = LaneMemory<Real>;
+    using V = typename M::V;
+    typename M::Mask mask[capacity]{};
+    std::ptrdiff_t base[capacity]{}; // the index of lane 0 in the group's arrays: x - first lane
+    int lane = 0;
+    for (int k = g0; k < g1; ++k) {
+      mask[k] = typename M::Mask(((1u << group[k].count) - 1u) << lane);
+      base[k] = group[k].x - lane;
+      lane += group[k].count;
+    }
+    // Element e of array q relative to lane 0, as an address (lanes outside the mask may lie
+    // outside the array: no pointer to them is formed).
+    auto at = [](auto* q, std::ptrdiff_t e) {
+      return reinterpret_cast<decltype(q)>(reinterpret_cast<std::uintptr_t>(q) +
+                                           std::uintptr_t(e) * sizeof(Real));
+    };
+    alignas(64) Real g[Q * width];
+    alignas(64) Real bf[3 * width];
+    alignas(64) Real bu[3 * width];
+    for (int i = 0; i < Q; ++i) {
+      V v = Real(d3q19::w[i]) - V{}; // lanes at rest
+      for (int k = g0; k < g1; ++k) {
+        const Group& G = group[k];
+        v = M::load(v, mask[k], at(f, G.so[i] + base[k]));
+        if (G.shift)
+          v = M::blend(v, mask[k], v + G.sa[i]);
+      }
+      __builtin_memcpy(g + i * width, &v, sizeof v);
+    }
+    if constexpr (Force) {
+      const Real* src[3] = {fx, fy, fz};
+      for (int a = 0; a < 3; ++a) {
+        V v = V{};
+        for (int k = g0; k < g1; ++k)
+          v = M::load(v, mask[k], at(src[a], base[k]));
+        __builtin_memcpy(bf + a * width, &v, sizeof v);
+      }
+    }
+    kernel(g, bf, bf + width, bf + 2 * width, bu, bu + width, bu + 2 * width);
+    for (int i = 0; i < Q; ++i) {
+      V v;
+      __builtin_memcpy(&v, g + i * width, sizeof v);
+      for (int k = g0; k < g1; ++k) {
+        const Group& G = group[k];
+        M::store(at(f, G.wo[i] + base[k]), mask[k], G.shift ? v + G.wa[i] : v);
+      }
+    }
+    if constexpr (StoreU) {
+      Real* dst[3] = {ux, uy, uz};
+      for (int a = 0; a < 3; ++a) {
+        V v;
+        __builtin_memcpy(&v, bu + a * width, sizeof v);
+        for (int k = g0; k < g1; ++k)
+          M::store(at(dst[a], base[k]), mask[k], v);
+      }
+    }
+  }
+};
+
+#endif
+
+} // namespace lbmix::lbm::detail
