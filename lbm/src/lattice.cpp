@@ -342,6 +342,24 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   // depend on a row only through its class along y and z (first, interior, last) and on the x
   // segment (first cell, interior, last cell): the lattice's 27 classes (links_). Lattices thinner
   // than 3 cells along an axis compute them per row.
+#if LBMIX_ROW_LANES
+  auto run_rest = [&](RowRest<Real>& rest, std::ptrdiff_t row, const Real* rfx, const Real* rfy,
+                      const Real* rfz, Real* rux, Real* ruy, Real* ruz) {
+    rest.template run<Force, StoreU>(
+        f + row, rfx, rfy, rfz, rux, ruy, ruz,
+        [&](Real* g, const Real* gx, const Real* gy, const Real* gz, Real* gu, Real* gv, Real* gw) {
+          constexpr std::ptrdiff_t w = RowRest<Real>::width;
+          std::ptrdiff_t lo[Q];
+          Real zero[Q];
+          for (int i = 0; i < Q; ++i) {
+            lo[i] = i * w;
+            zero[i] = Real(0);
+          }
+          collide_cells<Real, Op, Force, StoreU, false>(g, lo, zero, lo, zero, 0, w, gx, gy, gz, gu, gv, gw,
+                                                        params);
+        });
+  };
+#endif
   auto row_step = [&](int y, int z) {
     const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
     const Real* rfx = Force ? fx + row : nullptr;
@@ -359,15 +377,32 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
         wo[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
         sa[i] = wa[i] = Real(0);
       }
+#if LBMIX_ROW_LANES
+      // From the row's first cell on a 64-byte boundary (where every array's vectors are aligned:
+      // the local step reads and writes each cell's own index), the cells before it and the tail
+      // packed into vectors of their own (row_lanes.hpp). Rows whose length is not a multiple of
+      // a vector start off the boundary every other row or more (float rows of 152 cells, double
+      // rows of 150): their local step ran 8-19 % slower in the row loop.
+      RowRest<Real> rest;
+      constexpr std::ptrdiff_t w = RowRest<Real>::width;
+      const std::ptrdiff_t xa = std::min<std::ptrdiff_t>(nx, (w - row % w) % w);
+      if (xa > 0)
+        rest.add(so, sa, wo, wa, false, 0, int(xa));
+      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, xa, nx, rfx, rfy, rfz, rux, ruy, ruz,
+                                               params, prefetch, &rest);
+      run_rest(rest, row, rfx, rfy, rfz, rux, ruy, ruz);
+#else
       collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, 0, nx, rfx, rfy, rfz, rux, ruy, ruz,
                                                params, prefetch);
+#endif
       return;
     }
     // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
     // interior cells share one link pattern per row; rows of the same class share the patterns.
     // The two face cells and the interior's tail run together after the interior's whole vectors
-    // (row_lanes.hpp; the local step keeps its tail, one segment's, in the row loop, where it runs
-    // as fast: measured).
+    // (row_lanes.hpp). The interior starts at x = 1 whatever the alignment: a start on a 64-byte
+    // boundary aligns 9 of the 19 arrays, not all (the 10 with c_x = +-1 stay off it), and its
+    // extra cells before it cost as much as it saved (measured).
     if (!links_.empty()) {
       const CellLinks* t = &links_[row_links(y, z)];
       const std::ptrdiff_t x0[3] = {0, 1, nx - 1}, x1[3] = {1, nx - 1, nx};
@@ -377,19 +412,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
                                                  t[k].write_add, x0[k], x1[k], rfx, rfy, rfz, rux, ruy, ruz,
                                                  params, prefetch, &rest);
 #if LBMIX_ROW_LANES
-      rest.template run<Force, StoreU>(
-          f + row, rfx, rfy, rfz, rux, ruy, ruz,
-          [&](Real* g, const Real* gx, const Real* gy, const Real* gz, Real* gu, Real* gv, Real* gw) {
-            constexpr std::ptrdiff_t w = RowRest<Real>::width;
-            std::ptrdiff_t lo[Q];
-            Real zero[Q];
-            for (int i = 0; i < Q; ++i) {
-              lo[i] = i * w;
-              zero[i] = Real(0);
-            }
-            collide_cells<Real, Op, Force, StoreU, false>(g, lo, zero, lo, zero, 0, w, gx, gy, gz, gu, gv, gw,
-                                                          params);
-          });
+      run_rest(rest, row, rfx, rfy, rfz, rux, ruy, ruz);
 #endif
       return;
     }

@@ -6,10 +6,11 @@
 // each a segment of its own link pattern, and the tail of its interior, (nx - 2) mod W cells. In
 // the row loops they run in scalar code (the face cells one by one, each with its loop's set-up),
 // several times the cost of a cell in a vector: a row of 152 cells in double has 144 cells in
-// vectors and 8 in scalar code. RowLanes collects them while the row's segments run (groups of
-// consecutive cells sharing a link pattern) and computes them afterwards, packed into the lanes
-// of whole vectors: per population a masked load for each group (its lanes only, the others at
-// rest: w_i, no force) into a local block of W cells, the row loop's own collision code over the
+// vectors and 8 in scalar code. At even time (the local step) the row's vectors start at its first
+// cell on a 64-byte boundary, which leaves the cells before it and a tail. RowLanes collects them while the
+// row's segments run (groups of consecutive cells sharing a link pattern) and computes them afterwards,
+// packed into the lanes of whole vectors: per population a masked load for each group (its lanes only, the
+// others at rest: w_i, no force) into a local block of W cells, the row loop's own collision code over the
 // block, and a masked store per group. A cell computes the same bits in any lane of any vector
 // (the row loops are translation invariant, tested), and each cell reads and writes only its own
 // locations, so computing it after the rest of its row gives the values of computing it in the
