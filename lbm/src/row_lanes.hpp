@@ -1,24 +1,26 @@
 #pragma once
 // The cells of a row that do not fill whole vectors of cells, computed as one or two vectors.
 //
-// The step's row loops run their cells in vectors of W cells (W = 64 bytes / sizeof(Real), the
-// AVX-512 width). At odd time (the neighbour step) a row leaves cells over: its two x face cells,
-// each a segment of its own link pattern, and the tail of its interior, (nx - 2) mod W cells. In
-// the row loops they run in scalar code (the face cells one by one, each with its loop's set-up),
-// several times the cost of a cell in a vector: a row of 152 cells in double has 144 cells in
-// vectors and 8 in scalar code. At even time (the local step) the row's vectors start at its first
-// cell on a 64-byte boundary, which leaves the cells before it and a tail. RowLanes collects them while the
-// row's segments run (groups of consecutive cells sharing a link pattern) and computes them afterwards,
-// packed into the lanes of whole vectors: per population a masked load for each group (its lanes only, the
-// others at rest: w_i, no force) into a local block of W cells, the row loop's own collision code over the
-// block, and a masked store per group. A cell computes the same bits in any lane of any vector
-// (the row loops are translation invariant, tested), and each cell reads and writes only its own
-// locations, so computing it after the rest of its row gives the values of computing it in the
+// The step's row loops compute their cells in vectors, over whole lines of W cells (W = 64 bytes /
+// sizeof(Real): one AVX-512 vector of cells; GCC picks the loop's own vector width). At odd time
+// (the neighbour step) a row leaves cells over: its two x face cells, each a segment of its own
+// link pattern, and the tail of its interior, (nx - 2) mod W cells. In the row loops they run in
+// scalar code (the face cells one by one, each with its loop's set-up), several times the cost of a
+// cell in a vector: a row of 152 cells in double has 144 cells in vectors and 8 in scalar code. At
+// even time (the local step) the row's vectors start at its first cell on a 64-byte boundary, which
+// leaves the cells before it and a tail. RowLanes collects them while the row's segments run
+// (groups of consecutive cells sharing a link pattern) and computes them afterwards, packed into
+// the lanes of whole vectors: per population a masked load for each group (its lanes only, the
+// others at rest: w_i, no force) into a local block of W cells, the row loop's own collision code
+// over the block, and a masked store per group. A cell computes the same bits in any lane of any
+// vector (the row loops are translation invariant, tested), and each cell reads and writes only its
+// own locations, so computing it after the rest of its row gives the values of computing it in the
 // row: the same bits.
 //
 // Built only with AVX-512 (the masked loads and stores); elsewhere the row loops keep their tails.
 #include "lbm/d3q19.hpp"
 
+#include <cassert>
 #include <cstddef>
 #include <cstdint>
 
@@ -61,8 +63,9 @@ struct LaneMemory<float> {
 template <class Real>
 struct RowLanes {
   static constexpr int width = 64 / int(sizeof(Real));
-  // A row leaves at most three groups (two face cells and an interior tail, or one tail).
-  static constexpr int capacity = 4;
+  // A row leaves at most three groups (at odd time two face cells and an interior tail, at even
+  // time the cells before the first aligned one and a tail).
+  static constexpr int capacity = 3;
   struct Group {
     const std::ptrdiff_t* so; // the link pattern of collide_segment: read f[so[i] + x] + sa[i],
     const Real* sa;           // write f[wo[i] + x] + wa[i]
@@ -77,6 +80,7 @@ struct RowLanes {
 
   void add(const std::ptrdiff_t* so, const Real* sa, const std::ptrdiff_t* wo, const Real* wa, bool shift,
            std::ptrdiff_t x, int count) {
+    assert(n < capacity && count > 0 && count < width);
     group[n++] = Group{so, sa, wo, wa, shift, x, count};
   }
 
@@ -114,8 +118,8 @@ private:
       base[k] = group[k].x - lane;
       lane += group[k].count;
     }
-    // Element e of array q relative to lane 0, as an address (lanes outside the mask may lie
-    // outside the array: no pointer to them is formed).
+    // Element e of array q relative to lane 0, as an address computed in integers (lane 0 may lie
+    // outside the array, only the masked lanes are accessed: no out-of-bounds pointer arithmetic).
     auto at = [](auto* q, std::ptrdiff_t e) {
       return reinterpret_cast<decltype(q)>(reinterpret_cast<std::uintptr_t>(q) +
                                            std::uintptr_t(e) * sizeof(Real));

@@ -1,7 +1,9 @@
 // A cell's update does not depend on where it lies in its row: shifting the whole state along a
 // periodic x axis shifts the result, bit for bit. The row loops compute a row's cells in whole
-// vectors, in the loops' tails, or (at odd time) packed with the row's face cells into vectors of
-// their own (row_lanes.hpp); any difference of arithmetic between these paths would break it.
+// vectors, in the loops' tails, or packed into vectors of their own (row_lanes.hpp: at odd time a
+// row's face cells and interior tail, at even time the cells before its first 64-byte boundary and
+// its tail); any difference of arithmetic between these paths, or a cell computed in the wrong
+// lane, would break it.
 #include "lbm/lattice.hpp"
 
 #include <cstring>
@@ -15,7 +17,7 @@ namespace {
 
 // Populations (and the velocity of the last collision) of every cell after `steps` steps from a
 // deterministic random state whose cell (x, y, z) holds the values generated for
-// ((x + shift) mod nx, y, z), with the same force field shifted alike.
+// ((x + shift) mod nx, y, z), with the same force field (if any) shifted alike.
 template <class Real>
 std::vector<Real> run_shifted(const LatticeConfig& cfg, int shift, int steps) {
   Lattice<Real> lat(cfg);
@@ -28,8 +30,11 @@ std::vector<Real> run_shifted(const LatticeConfig& cfg, int shift, int steps) {
   for (std::size_t c0 = 0; c0 < lat.cells(); ++c0) {
     const std::size_t x0 = c0 % nx;
     const std::size_t c = c0 - x0 + (x0 + nx - std::size_t(shift) % nx) % nx;
-    for (int a = 0; a < 3; ++a)
-      lat.force(a)[c] = Real(2e-3 * rnd());
+    for (int a = 0; a < 3; ++a) {
+      const double F = 2e-3 * rnd();
+      if (cfg.with_force)
+        lat.force(a)[c] = Real(F);
+    }
     Real g[Q];
     for (int i = 0; i < Q; ++i)
       g[i] = Real(d3q19::w[i] * (1.0 + 0.2 * rnd()));
@@ -50,8 +55,7 @@ std::vector<Real> run_shifted(const LatticeConfig& cfg, int shift, int steps) {
 }
 
 template <class Real>
-void expect_translation_invariant(LatticeConfig cfg, int steps) {
-  cfg.with_force = true;
+void expect_translation_invariant_once(const LatticeConfig& cfg, int steps) {
   const auto base = run_shifted<Real>(cfg, 0, steps);
   const std::size_t nx = std::size_t(cfg.size[0]), per = Q + 3;
   for (int shift : {1, 3, 5, 7, 8}) {
@@ -65,12 +69,25 @@ void expect_translation_invariant(LatticeConfig cfg, int steps) {
   }
 }
 
+// For each of the step's four kernels (with and without the force field, with and without storing
+// the velocity).
+template <class Real>
+void expect_translation_invariant(LatticeConfig cfg, int steps) {
+  for (const bool force : {true, false})
+    for (const bool store : {true, false}) {
+      cfg.with_force = force;
+      cfg.store_velocity = store;
+      expect_translation_invariant_once<Real>(cfg, steps);
+    }
+}
+
 LatticeConfig box(int nx, CollisionKind kind) {
   LatticeConfig cfg;
   cfg.size = {nx, 4, 3};
   cfg.collision.tau = 0.62;
   cfg.collision.kind = kind;
-  // Moving walls on y and z: every row's cells carry wall terms on some links.
+  // Moving walls on y and z: the rows on those faces carry wall terms on some links, the others
+  // none.
   cfg.boundaries.faces[YMinus].type = cfg.boundaries.faces[YPlus].type = FaceType::Wall;
   cfg.boundaries.faces[YPlus].velocity = {0.04, 0.0, -0.01};
   cfg.boundaries.faces[ZMinus].type = cfg.boundaries.faces[ZPlus].type = FaceType::Wall;
@@ -79,7 +96,7 @@ LatticeConfig box(int nx, CollisionKind kind) {
 }
 
 // Row lengths from all-leftover rows to several whole vectors plus every tail length, for 8
-// (double) and 16 (float) cells a vector; 3 steps: both parities, the odd one twice.
+// (double) and 16 (float) cells a vector; 3 steps: both parities (even, odd, even).
 TEST(RowInvariance, DoubleTrtAndMrt) {
   for (int nx : {3, 7, 9, 10, 13, 17, 24, 26})
     for (auto kind : {CollisionKind::TRT, CollisionKind::MRT})
