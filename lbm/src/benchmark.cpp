@@ -124,51 +124,42 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
                     "{:.1f} GB/s",
                     bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s));
     const std::string suffix = (t == threads) ? "" : fmt::format("_t{}", t);
+    // One precision at t threads: its figures into `out` (named after it), its best-block MLUPS
+    // returned.
+    auto measure = [&](bool use_float) {
+      const char* name = use_float ? "float" : "double";
+      log(fmt::format("  lattice {}^3 {} {} ...", cfg.size, name, to_string(cfg.collision)));
+      const Measured m = time_precision(cfg, use_float, cfg.prefetch_bytes);
+      log(fmt::format(
+          "  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s); {:.0f} % of the lattice in huge pages", m.mlups,
+          m.mlups_mean, m.seconds, 100.0 * m.huge_page_fraction));
+      if (t != threads) {
+        out.emplace_back(fmt::format("mlups_{}{}", name, suffix), m.mlups);
+        return m.mlups;
+      }
+      if (cfg.prefetch_bytes > 0) {
+        const Measured n = time_precision(cfg, use_float, 0);
+        log(fmt::format("  without software prefetch: {:.1f} MLUPS best block", n.mlups));
+        out.emplace_back(fmt::format("mlups_{}_no_prefetch", name), n.mlups);
+        out.emplace_back(fmt::format("prefetch_speedup_{}", name), m.mlups / n.mlups);
+      }
+      out.emplace_back(fmt::format("mlups_mean_{}", name), m.mlups_mean);
+      out.emplace_back(fmt::format("bytes_per_cell_{}", name), m.bytes_per_cell_storage);
+      out.emplace_back(fmt::format("huge_page_fraction_{}", name), m.huge_page_fraction);
+      return m.mlups;
+    };
     double first = 0.0;
     if (do_double) {
-      log(fmt::format("  lattice {}^3 double {} ...", cfg.size, to_string(cfg.collision)));
-      const Measured m = time_precision(cfg, false, cfg.prefetch_bytes);
-      log(fmt::format(
-          "  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s); {:.0f} % of the lattice in huge pages", m.mlups,
-          m.mlups_mean, m.seconds, 100.0 * m.huge_page_fraction));
-      first = m.mlups;
-      if (t == threads) {
-        mlups_d_full = m.mlups;
-        if (cfg.prefetch_bytes > 0) {
-          const Measured n = time_precision(cfg, false, 0);
-          log(fmt::format("  without software prefetch: {:.1f} MLUPS best block", n.mlups));
-          out.emplace_back("mlups_double_no_prefetch", n.mlups);
-          out.emplace_back("prefetch_speedup_double", m.mlups / n.mlups);
-        }
-        out.emplace_back("mlups_mean_double", m.mlups_mean);
-        out.emplace_back("bytes_per_cell_double", m.bytes_per_cell_storage);
-        out.emplace_back("huge_page_fraction_double", m.huge_page_fraction);
-      } else {
-        out.emplace_back("mlups_double" + suffix, m.mlups);
-      }
+      first = measure(false);
+      if (t == threads)
+        mlups_d_full = first;
     }
     if (do_float && (t == threads || !do_double)) {
-      log(fmt::format("  lattice {}^3 float {} ...", cfg.size, to_string(cfg.collision)));
-      const Measured m = time_precision(cfg, true, cfg.prefetch_bytes);
-      log(fmt::format(
-          "  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s); {:.0f} % of the lattice in huge pages", m.mlups,
-          m.mlups_mean, m.seconds, 100.0 * m.huge_page_fraction));
+      const double mlups = measure(true);
       if (!do_double)
-        first = m.mlups;
-      if (t == threads) {
-        mlups_f_full = m.mlups;
-        if (cfg.prefetch_bytes > 0) {
-          const Measured n = time_precision(cfg, true, 0);
-          log(fmt::format("  without software prefetch: {:.1f} MLUPS best block", n.mlups));
-          out.emplace_back("mlups_float_no_prefetch", n.mlups);
-          out.emplace_back("prefetch_speedup_float", m.mlups / n.mlups);
-        }
-        out.emplace_back("mlups_mean_float", m.mlups_mean);
-        out.emplace_back("bytes_per_cell_float", m.bytes_per_cell_storage);
-        out.emplace_back("huge_page_fraction_float", m.huge_page_fraction);
-      } else {
-        out.emplace_back("mlups_float" + suffix, m.mlups);
-      }
+        first = mlups;
+      if (t == threads)
+        mlups_f_full = mlups;
     }
     if (t != threads)
       out.emplace_back("stream_gb_s" + suffix, bw.best_gb_s);

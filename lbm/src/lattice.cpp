@@ -123,26 +123,18 @@ inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&s
                           std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
                           Real* uy, Real* uz, const detail::CollisionParams<Real>& p);
 
-#if LBMIX_ROW_LANES
-template <class Real>
-using RowRest = detail::RowLanes<Real>;
-#else
-template <class Real>
-struct RowRest {}; // the row loops keep their tails
-#endif
-
 // One row segment [x0, x1) of cells that share the same link pattern: population i of cell x is
 // read from f[so[i] + x] + sa[i] and written to f[wo[i] + x] (plus wa[i]). In-place safe: the
 // set of locations a cell reads is exactly the set it writes, and no two cells share one. With
-// `rest` (where row_lanes.hpp is built), the cells past the segment's last whole vector of cells
-// from x0 are left to it. Inlined into the row step always (GCC's choice varied with the code
-// around it, and the float step ran a few per cent slower with a call).
+// `rest`, the cells past the segment's last whole vector of cells from x0 are left to it
+// (row_lanes.hpp; none where it packs nothing). Inlined into the row step always (GCC's choice varied with
+// the code around it, and the float step ran a few per cent slower with a call).
 template <class Real, class Op, bool Force, bool StoreU>
 LBMIX_KERNEL_INLINE void
 collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q], const std::ptrdiff_t (&wo)[Q],
                 const Real (&wa)[Q], std::ptrdiff_t x0, std::ptrdiff_t x1, const Real* fx, const Real* fy,
                 const Real* fz, Real* ux, Real* uy, Real* uz, const detail::CollisionParams<Real>& p,
-                std::ptrdiff_t prefetch, [[maybe_unused]] RowRest<Real>* rest = nullptr) {
+                std::ptrdiff_t prefetch, detail::RowLanes<Real>* rest = nullptr) {
   // Four cache lines of cells at a time; before each, the lines `prefetch` elements ahead in the 19
   // population streams (with intent to write: a step writes back the lines it reads, slot i of
   // the cells it reads slot opposite(i) of) and the force streams.
@@ -157,14 +149,13 @@ collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q], con
   bool shift = false;
   for (int i = 0; i < Q; ++i)
     shift = shift || sa[i] != Real(0) || wa[i] != Real(0);
-#if LBMIX_ROW_LANES
   if (rest) {
-    const std::ptrdiff_t whole = x0 + (x1 - x0) / line * line;
+    constexpr std::ptrdiff_t lanes = detail::RowLanes<Real>::width;
+    const std::ptrdiff_t whole = x0 + (x1 - x0) / lanes * lanes;
     if (whole < x1)
       rest->add(so, sa, wo, wa, shift, whole, int(x1 - whole));
     x1 = whole;
   }
-#endif
   constexpr std::ptrdiff_t chunk = 4 * line; // four lines of cells per call (fewer loop tails)
   for (std::ptrdiff_t xc = x0; xc < x1; xc += chunk) {
     const std::ptrdiff_t xe = std::min(x1, xc + chunk);
@@ -342,24 +333,24 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   // depend on a row only through its class along y and z (first, interior, last) and on the x
   // segment (first cell, interior, last cell): the lattice's 27 classes (links_). Lattices thinner
   // than 3 cells along an axis compute them per row.
-#if LBMIX_ROW_LANES
-  auto run_rest = [&](RowRest<Real>& rest, std::ptrdiff_t row, const Real* rfx, const Real* rfy,
-                      const Real* rfz, Real* rux, Real* ruy, Real* ruz) {
+  // A row's packed cells (row_lanes.hpp) collided by the row loop's own code over their local
+  // block: population i of lane k at i W + k, no wall terms (the packing adds them).
+  using RowRest = detail::RowLanes<Real>;
+  std::ptrdiff_t block_links[Q];
+  Real no_terms[Q];
+  for (int i = 0; i < Q; ++i) {
+    block_links[i] = std::ptrdiff_t(i) * RowRest::width;
+    no_terms[i] = Real(0);
+  }
+  auto run_rest = [&](RowRest& rest, std::ptrdiff_t row, const Real* rfx, const Real* rfy, const Real* rfz,
+                      Real* rux, Real* ruy, Real* ruz) {
     rest.template run<Force, StoreU>(
         f + row, rfx, rfy, rfz, rux, ruy, ruz,
         [&](Real* g, const Real* gx, const Real* gy, const Real* gz, Real* gu, Real* gv, Real* gw) {
-          constexpr std::ptrdiff_t w = RowRest<Real>::width;
-          std::ptrdiff_t lo[Q];
-          Real zero[Q];
-          for (int i = 0; i < Q; ++i) {
-            lo[i] = i * w;
-            zero[i] = Real(0);
-          }
-          collide_cells<Real, Op, Force, StoreU, false>(g, lo, zero, lo, zero, 0, w, gx, gy, gz, gu, gv, gw,
-                                                        params);
+          collide_cells<Real, Op, Force, StoreU, false>(g, block_links, no_terms, block_links, no_terms, 0,
+                                                        RowRest::width, gx, gy, gz, gu, gv, gw, params);
         });
   };
-#endif
   auto row_step = [&](int y, int z) {
     const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
     const Real* rfx = Force ? fx + row : nullptr;
@@ -377,24 +368,19 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
         wo[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
         sa[i] = wa[i] = Real(0);
       }
-#if LBMIX_ROW_LANES
       // From the row's first cell on a 64-byte boundary (where every array's vectors are aligned:
       // the local step reads and writes each cell's own index), the cells before it and the tail
       // packed into vectors of their own (row_lanes.hpp). Rows whose length is not a multiple of
       // a vector start off the boundary every other row or more (float rows of 152 cells, double
       // rows of 150): their local step ran 8-19 % slower in the row loop.
-      RowRest<Real> rest;
-      constexpr std::ptrdiff_t w = RowRest<Real>::width;
+      RowRest rest;
+      constexpr std::ptrdiff_t w = RowRest::width;
       const std::ptrdiff_t xa = std::min<std::ptrdiff_t>(nx, (w - row % w) % w);
       if (xa > 0)
         rest.add(so, sa, wo, wa, false, 0, int(xa));
       collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, xa, nx, rfx, rfy, rfz, rux, ruy, ruz,
                                                params, prefetch, &rest);
       run_rest(rest, row, rfx, rfy, rfz, rux, ruy, ruz);
-#else
-      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, 0, nx, rfx, rfy, rfz, rux, ruy, ruz,
-                                               params, prefetch);
-#endif
       return;
     }
     // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
@@ -406,14 +392,12 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     if (!links_.empty()) {
       const CellLinks* t = &links_[row_links(y, z)];
       const std::ptrdiff_t x0[3] = {0, 1, nx - 1}, x1[3] = {1, nx - 1, nx};
-      RowRest<Real> rest;
+      RowRest rest;
       for (int k = 0; k < 3; ++k)
         collide_segment<Real, Op, Force, StoreU>(f + row, t[k].read, t[k].read_add, t[k].write,
                                                  t[k].write_add, x0[k], x1[k], rfx, rfy, rfz, rux, ruy, ruz,
                                                  params, prefetch, &rest);
-#if LBMIX_ROW_LANES
       run_rest(rest, row, rfx, rfy, rfz, rux, ruy, ruz);
-#endif
       return;
     }
     auto segment = [&](int x0, int x1) {

@@ -17,7 +17,8 @@
 // own locations, so computing it after the rest of its row gives the values of computing it in the
 // row: the same bits.
 //
-// Built only with AVX-512 (the masked loads and stores); elsewhere the row loops keep their tails.
+// Built only with AVX-512 (the masked loads and stores); elsewhere RowLanes packs nothing and the
+// row loops keep their tails.
 #include "lbm/d3q19.hpp"
 
 #include <cassert>
@@ -165,6 +166,19 @@ private:
       }
     }
   }
+};
+
+#else
+
+// Without AVX-512 nothing is packed: vectors of one cell, so that every segment is whole vectors
+// and the row loops keep all their cells, tails included.
+template <class Real>
+struct RowLanes {
+  static constexpr int width = 1;
+  void add(const std::ptrdiff_t*, const Real*, const std::ptrdiff_t*, const Real*, bool, std::ptrdiff_t,
+           int) {}
+  template <bool Force, bool StoreU, class Kernel>
+  void run(Real*, const Real*, const Real*, const Real*, Real*, Real*, Real*, Kernel&&) {}
 };
 
 #endif
