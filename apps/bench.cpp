@@ -89,12 +89,15 @@ void register_bench(CLI::App& app, Action& action) {
 
   static IbmOptions ibm_opt;
   auto* ib =
-      bench->add_subcommand("ibm", "Markers per second of interpolation, spreading and one forcing sweep "
-                                   "(spheres of radius 6, markers 0.7 apart, base-case spacing)");
+      bench->add_subcommand("ibm", "The IB kernels: the global transfer (the impeller's) and the spheres' "
+                                   "forcing on dense blocks as the coupled step runs it, split into its "
+                                   "parts (spheres of the base case's marker radius, markers 0.7 apart)");
   ib->add_option("--size", ibm_opt.cfg.n, "Edge of the periodic grid [nodes]")->capture_default_str();
   ib->add_option("--spheres", ibm_opt.cfg.spheres, "Number of spheres placed at random")
       ->capture_default_str();
-  ib->add_option("--radius", ibm_opt.cfg.radius, "Sphere radius [grid spacings]")->capture_default_str();
+  ib->add_option("--radius", ibm_opt.cfg.radius,
+                 "Radius of the marker spheres [grid spacings] (the input radius a_g; 5.549 is a = 6's)")
+      ->capture_default_str();
   ib->add_option("--marker-spacing", ibm_opt.cfg.spacing, "Marker spacing [grid spacings]")
       ->capture_default_str();
   ib->add_option("--kernel", ibm_opt.kernel, "Delta kernel")
@@ -105,7 +108,7 @@ void register_bench(CLI::App& app, Action& action) {
       ->capture_default_str();
   ib->add_option("--repeats", ibm_opt.cfg.repeats, "Timed repetitions (best kept)")->capture_default_str();
   ib->add_option("--iterations", ibm_opt.cfg.base_case_iterations,
-                 "Forcing sweeps per step in the base-case estimate")
+                 "Forcing sweeps of the spheres' forcing and the base-case estimate")
       ->capture_default_str();
   ib->add_option("--threads", ibm_opt.threads, "OpenMP threads (0: default)")->capture_default_str();
   ib->add_option("--json", ibm_opt.json, "Write the figures to this JSON file");

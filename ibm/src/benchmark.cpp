@@ -1,5 +1,6 @@
 #include "ibm/benchmark.hpp"
 
+#include "ibm/block_forcing.hpp"
 #include "ibm/direct_forcing.hpp"
 #include "ibm/grid_view.hpp"
 #include "ibm/rigid_bodies.hpp"
@@ -12,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <stdexcept>
 
@@ -62,6 +64,122 @@ RigidBodies random_spheres(const BenchmarkConfig& cfg) {
   return bodies;
 }
 
+// The spheres in groups whose support boxes share no node (greedy, in index order): the block
+// passes below scatter a group's spheres in parallel. Boxes are tested by the periodic distance of
+// their centres on every axis against their width and a node of margin.
+std::vector<std::vector<std::size_t>> disjoint_groups(const RigidBodies& bodies, double half_box, double L) {
+  std::vector<std::vector<std::size_t>> groups;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    auto apart = [&](std::size_t o) {
+      for (int d = 0; d < 3; ++d) {
+        double dx = std::fabs(bodies.centre[d][b] - bodies.centre[d][o]);
+        dx = std::min(dx, L - dx);
+        if (dx > 2.0 * half_box + 2.0)
+          return true;
+      }
+      return false;
+    };
+    std::size_t g = 0;
+    while (g < groups.size() && !std::all_of(groups[g].begin(), groups[g].end(), apart))
+      ++g;
+    if (g == groups.size())
+      groups.emplace_back();
+    groups[g].push_back(b);
+  }
+  return groups;
+}
+
+// The runs of a sphere's support inside its box (lo, n): the cells the kernel's cube around some
+// point of the marker sphere reaches, sum_a max(0, |x_a - c_a| - reach)^2 <= radius^2 (the coupled
+// step's support, coupling/src/step/system_state.cpp, whose internal-fluid ball lies inside it for
+// these radii), row by row, split where a row wraps the periodic x axis.
+void support_runs(const std::array<int, 3>& grid, const std::array<int, 3>& lo, const std::array<int, 3>& n,
+                  const std::array<double, 3>& c, double radius, double reach, std::vector<BlockRun>& out) {
+  out.clear();
+  auto wrap = [](int i, int m) { return (i % m + m) % m; };
+  for (int z = 0; z < n[2]; ++z) {
+    const double ez = std::max(0.0, std::fabs(lo[2] + z - c[2]) - reach);
+    for (int y = 0; y < n[1]; ++y) {
+      const double ey = std::max(0.0, std::fabs(lo[1] + y - c[1]) - reach);
+      const double q = radius * radius - ey * ey - ez * ez;
+      if (q < 0.0)
+        continue;
+      const double h = std::sqrt(q) + reach;
+      const int x0 = std::max(lo[0], int(std::ceil(c[0] - h))),
+                x1 = std::min(lo[0] + n[0] - 1, int(std::floor(c[0] + h)));
+      const std::size_t row = (std::size_t(wrap(lo[2] + z, grid[2])) * std::size_t(grid[1]) +
+                               std::size_t(wrap(lo[1] + y, grid[1]))) *
+                              std::size_t(grid[0]);
+      const std::uint32_t block_row = std::uint32_t((z * n[1] + y) * n[0]);
+      for (int x = x0; x <= x1;) {
+        const int gx = wrap(x, grid[0]);
+        const int len = std::min(x1 - x + 1, grid[0] - gx); // up to the face
+        out.push_back({row + std::size_t(gx), block_row + std::uint32_t(x - lo[0]), std::uint32_t(len)});
+        x += len;
+      }
+    }
+  }
+}
+
+// Thread time (summed over the threads) of each part of one pass of the spheres' forcing as the
+// coupled step runs it (coupling/src/step/stages.cpp, ibm/block_forcing.hpp): per sphere its markers
+// posed, its support box (the marker sphere, the kernel's half width and a node) gathered into a
+// dense block, the sweeps on the block, the block scattered back; the spheres of a group in
+// parallel, each thread with its own block and scratch; and the pass's wall time.
+struct BlockPass {
+  double pose = 0, gather = 0, forcing = 0, scatter = 0, wall = 0, nodes = 0; // nodes: support cells
+};
+struct BlockWork {
+  GridBlock block;
+  BlockForcingScratch scratch;
+  std::vector<BlockRun> runs;
+};
+
+template <class Real>
+BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, MarkerSet& m, Kernel kernel,
+                     double radius, double half_box, const std::vector<std::vector<std::size_t>>& groups,
+                     const ForcingConfig& fc, std::vector<BlockWork>& work) {
+  using clock = std::chrono::steady_clock;
+  auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
+  double pose = 0, gather = 0, forcing = 0, scatter = 0, nodes = 0;
+  const auto start = clock::now();
+#pragma omp parallel reduction(+ : pose, gather, forcing, scatter, nodes)
+  {
+    BlockWork& w = work[std::size_t(omp_get_thread_num())];
+    for (const auto& group : groups) {
+      const std::ptrdiff_t count = std::ptrdiff_t(group.size());
+#pragma omp for schedule(dynamic)
+      for (std::ptrdiff_t q = 0; q < count; ++q) {
+        const std::size_t b = group[std::size_t(q)];
+        std::array<int, 3> lo{}, n{};
+        for (int d = 0; d < 3; ++d) {
+          lo[std::size_t(d)] = int(std::floor(bodies.centre[d][b] - half_box));
+          n[std::size_t(d)] = int(std::ceil(bodies.centre[d][b] + half_box)) - lo[std::size_t(d)] + 1;
+        }
+        const std::size_t m0 = bodies.marker_begin[b], m1 = m0 + bodies.marker_count(b);
+        support_runs(g.n, lo, n, {bodies.centre[0][b], bodies.centre[1][b], bodies.centre[2][b]}, radius,
+                     kernel_half_width(kernel), w.runs);
+        auto t = clock::now();
+        pose_markers(bodies, m, b, b + 1);
+        pose += since(t);
+        t = clock::now();
+        w.block.reshape(lo, n);
+        w.block.gather(g, w.runs.data(), w.runs.size());
+        gather += since(t);
+        t = clock::now();
+        block_direct_forcing(g.n, g.periodic, g.spacing, kernel, w.block, m, m0, m1, fc, w.scratch);
+        forcing += since(t);
+        t = clock::now();
+        w.block.scatter(g, w.runs.data(), w.runs.size());
+        scatter += since(t);
+        nodes += double(std::accumulate(w.runs.begin(), w.runs.end(), std::size_t(0),
+                                        [](std::size_t a, const BlockRun& r) { return a + r.count; }));
+      }
+    }
+  }
+  return {pose, gather, forcing, scatter, since(start), nodes};
+}
+
 template <class Real>
 std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
   Grid<Real> grid({cfg.n, cfg.n, cfg.n}, {true, true, true}, 1.0);
@@ -90,12 +208,41 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
   BodyLoads loads;
   const double t_loads = best_time(repeats, [&] { body_loads(bodies, m, g.spacing, loads); });
 
+  // The spheres' forcing of the coupled step (block_pass), with the forcing cut after its parts:
+  // the stencils alone (no sweep, no error), and an interpolation, then a spreading, more; the whole
+  // forcing is base_case_iterations sweeps and the interpolation of the error left.
+  const double half_box = cfg.radius + kernel_half_width(cfg.kernel) + 1.0;
+  const auto groups = disjoint_groups(bodies, half_box, cfg.n);
+  std::vector<BlockWork> work(static_cast<std::size_t>(omp_get_max_threads()));
+  auto best_pass = [&](int iterations, bool final_error) {
+    ForcingConfig bc;
+    bc.response = 1.0; // the coupled step's (rho_f = 1)
+    bc.max_iterations = iterations;
+    bc.measure_final_error = final_error;
+    const double inf = std::numeric_limits<double>::infinity();
+    BlockPass best{inf, inf, inf, inf, inf, 0.0};
+    for (int r = 0; r < repeats; ++r) { // the best of the repeats, part by part
+      const BlockPass p = block_pass(g, bodies, m, cfg.kernel, cfg.radius, half_box, groups, bc, work);
+      best = {std::min(best.pose, p.pose),       std::min(best.gather, p.gather),
+              std::min(best.forcing, p.forcing), std::min(best.scatter, p.scatter),
+              std::min(best.wall, p.wall),       p.nodes};
+    }
+    return best;
+  };
+  const double t_stencils = best_pass(0, false).forcing;
+  const double t_interp_block = best_pass(0, true).forcing;
+  const double t_spread_block = best_pass(1, false).forcing;
+  const BlockPass full = best_pass(cfg.base_case_iterations, true);
+  const double support_nodes = full.nodes;
   const double per_sphere = static_cast<double>(bodies.templates[0].size());
   const double base = cfg.base_case_spheres * per_sphere;
-  const double base_step =
-      base * (t_pose + t_plan + cfg.base_case_iterations * t_iter + t_interp + t_loads) / markers;
+  const double sphere_rate = markers / full.wall;
+  const double base_step = base * (1.0 / sphere_rate + t_loads / markers);
   if (cfg.log)
-    *cfg.log << "ibm bench: estimated base-case IB step " << base_step << " s\n";
+    *cfg.log << "ibm bench: the spheres' forcing (pose, gather, " << cfg.base_case_iterations
+             << " sweeps and the error left, scatter) " << sphere_rate
+             << " markers/s; estimated base-case step of it with the body loads " << base_step << " s\n";
+  const double ns = 1e9 / markers;
   return {{"threads", static_cast<double>(omp_get_max_threads())},
           {"markers_per_sphere", per_sphere},
           {"markers_total", markers},
@@ -105,6 +252,15 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
           {"spread_markers_per_s", markers / t_spread},
           {"forcing_iteration_markers_per_s", markers / t_iter},
           {"loads_markers_per_s", markers / t_loads},
+          {"block_pose_ns_per_marker", full.pose * ns},
+          {"block_stencil_ns_per_marker", t_stencils * ns},
+          {"block_interp_ns_per_marker", (t_interp_block - t_stencils) * ns},
+          {"block_spread_ns_per_marker", (t_spread_block - t_interp_block) * ns},
+          {"block_forcing_ns_per_marker", full.forcing * ns},
+          {"block_gather_ns_per_node", full.gather * 1e9 / support_nodes},
+          {"block_scatter_ns_per_node", full.scatter * 1e9 / support_nodes},
+          {"block_nodes_per_sphere", support_nodes / static_cast<double>(bodies.size())},
+          {"sphere_forcing_markers_per_s", sphere_rate},
           {"base_case_markers", base},
           {"base_case_ib_step_s", base_step}};
 }
@@ -112,8 +268,16 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
 } // namespace
 
 std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg) {
-  if (cfg.n < 8 || cfg.spheres < 1 || !(cfg.radius > 0.0) || !(cfg.spacing > 0.0))
-    throw std::invalid_argument("ibm bench: need n >= 8, spheres >= 1, radius > 0, spacing > 0");
+  if (cfg.n < 8 || cfg.spheres < 1 || !(cfg.radius > 0.0) || !(cfg.spacing > 0.0) || cfg.repeats < 1 ||
+      cfg.base_case_iterations < 1)
+    throw std::invalid_argument("ibm bench: need size >= 8, spheres >= 1, radius > 0, marker spacing > 0, "
+                                "repeats >= 1, iterations >= 1");
+  const double box = 2.0 * (cfg.radius + kernel_half_width(cfg.kernel) + 1.0) + 2.0;
+  if (cfg.n < box)
+    throw std::invalid_argument(
+        "ibm bench: size " + std::to_string(cfg.n) +
+        " is narrower than a sphere's support box: need size >= " + std::to_string(int(std::ceil(box))) +
+        " for radius " + std::to_string(cfg.radius) + " and kernel " + std::string(kernel_name(cfg.kernel)));
   return cfg.double_precision ? bench<double>(cfg) : bench<float>(cfg);
 }
 

@@ -453,7 +453,9 @@ void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size
 }
 
 template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);
+template void GridBlock::gather<float>(const GridView<float>&, const BlockRun*, std::size_t);
 template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t) const;
+template void GridBlock::scatter<float>(const GridView<float>&, const BlockRun*, std::size_t) const;
 template void GridBlock::gather<double>(const GridView<double>&);
 template void GridBlock::gather<float>(const GridView<float>&);
 template void GridBlock::scatter<double>(const GridView<double>&) const;

@@ -1,6 +1,9 @@
 #pragma once
 // `lbmix bench ibm`: throughput of the immersed-boundary substeps on a grid of the base-case
-// spacing (Δ = 1, spheres of radius 6 with markers 0.7Δ apart, randomly placed without overlap).
+// spacing (Δ = 1, spheres of the base case's marker radius with markers 0.7Δ apart, randomly placed
+// without overlap), in two forms: the global transfer over a whole marker set (the impeller's path
+// in the coupled step: a spread plan, interpolation and spreading on the grid) and the spheres'
+// forcing on per-sphere dense blocks (the coupled step's path for spheres: ibm/block_forcing.hpp).
 #include "ibm/kernel.hpp"
 
 #include <ostream>
@@ -11,23 +14,32 @@
 namespace lbmix::ibm {
 
 struct BenchmarkConfig {
-  int n = 120;          // grid nodes per axis (periodic cube)
-  int spheres = 300;    // number of spheres (placed at random without overlap)
-  double radius = 6.0;  // sphere radius in grid spacings
-  double spacing = 0.7; // marker spacing in grid spacings
+  int n = 120;           // grid nodes per axis (periodic cube)
+  int spheres = 300;     // number of spheres (placed at random without overlap)
+  double radius = 5.549; // marker sphere radius in grid spacings (the input radius a_g of a = 6)
+  double spacing = 0.7;  // marker spacing in grid spacings
   Kernel kernel = Kernel::Roma3;
   bool double_precision = false; // grid Real: float (false) or double (true)
   int repeats = 5;               // timed repetitions of each substep (the best one is reported)
   unsigned seed = 12345;         // placement of the spheres
   int base_case_spheres = 3600;  // for the base-case estimate
-  int base_case_iterations = 2;  // forcing sweeps per step in the base-case estimate
+  int base_case_iterations = 3;  // forcing sweeps per step (the coupled step's default), block figures
+                                 // and base-case estimate
   std::ostream* log = nullptr;   // progress lines, if given
 };
 
-// Figures, in order: threads, markers_per_sphere, markers_total, pose_markers_per_s,
-// plan_markers_per_s, interp_markers_per_s, spread_markers_per_s, forcing_iteration_markers_per_s,
-// loads_markers_per_s, base_case_markers, base_case_ib_step_s (estimate of one IB step of the base case:
-// pose + plan + base_case_iterations sweeps + final error interpolation + loads, at the measured rates).
+// Figures, in order: threads, markers_per_sphere, markers_total; the global transfer:
+// pose_markers_per_s, plan_markers_per_s, interp_markers_per_s, spread_markers_per_s,
+// forcing_iteration_markers_per_s (one sweep), loads_markers_per_s; the spheres' block forcing, in
+// thread time per marker (one thread's cost) and per node of the support boxes:
+// block_pose_ns_per_marker, block_stencil_ns_per_marker (the stencils: nodes and weights),
+// block_interp_ns_per_marker (one interpolation), block_spread_ns_per_marker (one spreading with its
+// force update), block_forcing_ns_per_marker (the whole forcing: stencils, base_case_iterations
+// sweeps and the interpolation that measures the error left), block_gather_ns_per_node,
+// block_scatter_ns_per_node, block_nodes_per_sphere, sphere_forcing_markers_per_s (markers over the
+// wall time of a pass over all spheres on all threads: pose, gather, forcing, scatter); then
+// base_case_markers and base_case_ib_step_s (the spheres' part of one base-case IB step at that
+// rate, with the body loads: no impeller, no u* sampling, no waits for overlapping spheres).
 std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg);
 
 } // namespace lbmix::ibm

@@ -112,6 +112,8 @@ extern template void GridBlock::gather<float>(const GridView<float>&);
 extern template void GridBlock::scatter<double>(const GridView<double>&) const;
 extern template void GridBlock::scatter<float>(const GridView<float>&) const;
 extern template void GridBlock::gather<double>(const GridView<double>&, const BlockRun*, std::size_t);
+extern template void GridBlock::gather<float>(const GridView<float>&, const BlockRun*, std::size_t);
 extern template void GridBlock::scatter<double>(const GridView<double>&, const BlockRun*, std::size_t) const;
+extern template void GridBlock::scatter<float>(const GridView<float>&, const BlockRun*, std::size_t) const;
 
 } // namespace lbmix::ibm
