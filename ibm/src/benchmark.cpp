@@ -268,16 +268,26 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
 } // namespace
 
 std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg) {
-  if (cfg.n < 8 || cfg.spheres < 1 || !(cfg.radius > 0.0) || !(cfg.spacing > 0.0) || cfg.repeats < 1 ||
-      cfg.base_case_iterations < 1)
-    throw std::invalid_argument("ibm bench: need size >= 8, spheres >= 1, radius > 0, marker spacing > 0, "
-                                "repeats >= 1, iterations >= 1");
+  auto reject = [](const std::string& option, const std::string& value, const std::string& accepted) {
+    throw std::invalid_argument("ibm bench: " + option + " = " + value + "; accepted: " + accepted);
+  };
+  if (cfg.n < 8)
+    reject("--size", std::to_string(cfg.n), ">= 8 nodes");
+  if (cfg.spheres < 1)
+    reject("--spheres", std::to_string(cfg.spheres), ">= 1");
+  if (!(cfg.radius > 0.0))
+    reject("--radius", std::to_string(cfg.radius), "> 0 grid spacings");
+  if (!(cfg.spacing > 0.0))
+    reject("--marker-spacing", std::to_string(cfg.spacing), "> 0 grid spacings");
+  if (cfg.repeats < 1)
+    reject("--repeats", std::to_string(cfg.repeats), ">= 1");
+  if (cfg.base_case_iterations < 1)
+    reject("--iterations", std::to_string(cfg.base_case_iterations), ">= 1 sweeps");
   const double box = 2.0 * (cfg.radius + kernel_half_width(cfg.kernel) + 1.0) + 2.0;
   if (cfg.n < box)
-    throw std::invalid_argument(
-        "ibm bench: size " + std::to_string(cfg.n) +
-        " is narrower than a sphere's support box: need size >= " + std::to_string(int(std::ceil(box))) +
-        " for radius " + std::to_string(cfg.radius) + " and kernel " + std::string(kernel_name(cfg.kernel)));
+    reject("--size", std::to_string(cfg.n),
+           ">= " + std::to_string(int(std::ceil(box))) + " nodes, a sphere's support box for --radius " +
+               std::to_string(cfg.radius) + " and --kernel " + std::string(kernel_name(cfg.kernel)));
   return cfg.double_precision ? bench<double>(cfg) : bench<float>(cfg);
 }
 

@@ -72,7 +72,7 @@ TEST(Benchmark, RejectsAGridNarrowerThanASupportBox) {
     li::run_benchmark(cfg);
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("size 16"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--size = 16"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("19"), std::string::npos) << e.what();
   }
 }
