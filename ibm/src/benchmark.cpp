@@ -13,8 +13,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 namespace lbmix::ibm {
@@ -46,7 +48,10 @@ RigidBodies random_spheres(const BenchmarkConfig& cfg) {
   long attempts = 0;
   while (static_cast<int>(bodies.size()) < cfg.spheres) {
     if (++attempts > 1000L * cfg.spheres)
-      throw std::invalid_argument("ibm bench: cannot place that many spheres without overlap");
+      throw std::invalid_argument("ibm bench: --spheres = " + std::to_string(cfg.spheres) +
+                                  ": no room for sphere " + std::to_string(bodies.size() + 1) + " in " +
+                                  std::to_string(1000L * cfg.spheres) +
+                                  " random tries; accepted: fewer spheres for this --size and --radius");
     const Vec3 c{pos(rng), pos(rng), pos(rng)};
     bool free = true;
     for (std::size_t b = 0; b < bodies.size() && free; ++b) {
@@ -132,13 +137,35 @@ struct BlockPass {
 struct BlockWork {
   GridBlock block;
   BlockForcingScratch scratch;
+};
+
+// Each sphere's support box (lo, n) and runs, found once (the coupled step finds them while it plans
+// the supports, outside its IB stage).
+struct Support {
+  std::array<int, 3> lo{}, n{};
   std::vector<BlockRun> runs;
 };
 
+std::vector<Support> sphere_supports(const std::array<int, 3>& grid, const RigidBodies& bodies, double radius,
+                                     double reach, double half_box) {
+  std::vector<Support> out(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    Support& sp = out[b];
+    for (int d = 0; d < 3; ++d) {
+      sp.lo[std::size_t(d)] = int(std::floor(bodies.centre[d][b] - half_box));
+      sp.n[std::size_t(d)] = int(std::ceil(bodies.centre[d][b] + half_box)) - sp.lo[std::size_t(d)] + 1;
+    }
+    support_runs(grid, sp.lo, sp.n, {bodies.centre[0][b], bodies.centre[1][b], bodies.centre[2][b]}, radius,
+                 reach, sp.runs);
+  }
+  return out;
+}
+
 template <class Real>
 BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, MarkerSet& m, Kernel kernel,
-                     double radius, double half_box, const std::vector<std::vector<std::size_t>>& groups,
-                     const ForcingConfig& fc, std::vector<BlockWork>& work) {
+                     const std::vector<Support>& supports,
+                     const std::vector<std::vector<std::size_t>>& groups, const ForcingConfig& fc,
+                     std::vector<BlockWork>& work) {
   using clock = std::chrono::steady_clock;
   auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
   double pose = 0, gather = 0, forcing = 0, scatter = 0, nodes = 0;
@@ -151,28 +178,22 @@ BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, MarkerS
 #pragma omp for schedule(dynamic)
       for (std::ptrdiff_t q = 0; q < count; ++q) {
         const std::size_t b = group[std::size_t(q)];
-        std::array<int, 3> lo{}, n{};
-        for (int d = 0; d < 3; ++d) {
-          lo[std::size_t(d)] = int(std::floor(bodies.centre[d][b] - half_box));
-          n[std::size_t(d)] = int(std::ceil(bodies.centre[d][b] + half_box)) - lo[std::size_t(d)] + 1;
-        }
+        const Support& sp = supports[b];
         const std::size_t m0 = bodies.marker_begin[b], m1 = m0 + bodies.marker_count(b);
-        support_runs(g.n, lo, n, {bodies.centre[0][b], bodies.centre[1][b], bodies.centre[2][b]}, radius,
-                     kernel_half_width(kernel), w.runs);
         auto t = clock::now();
         pose_markers(bodies, m, b, b + 1);
         pose += since(t);
         t = clock::now();
-        w.block.reshape(lo, n);
-        w.block.gather(g, w.runs.data(), w.runs.size());
+        w.block.reshape(sp.lo, sp.n);
+        w.block.gather(g, sp.runs.data(), sp.runs.size());
         gather += since(t);
         t = clock::now();
         block_direct_forcing(g.n, g.periodic, g.spacing, kernel, w.block, m, m0, m1, fc, w.scratch);
         forcing += since(t);
         t = clock::now();
-        w.block.scatter(g, w.runs.data(), w.runs.size());
+        w.block.scatter(g, sp.runs.data(), sp.runs.size());
         scatter += since(t);
-        nodes += double(std::accumulate(w.runs.begin(), w.runs.end(), std::size_t(0),
+        nodes += double(std::accumulate(sp.runs.begin(), sp.runs.end(), std::size_t(0),
                                         [](std::size_t a, const BlockRun& r) { return a + r.count; }));
       }
     }
@@ -213,6 +234,7 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
   // forcing is base_case_iterations sweeps and the interpolation of the error left.
   const double half_box = cfg.radius + kernel_half_width(cfg.kernel) + 1.0;
   const auto groups = disjoint_groups(bodies, half_box, cfg.n);
+  const auto supports = sphere_supports(g.n, bodies, cfg.radius, kernel_half_width(cfg.kernel), half_box);
   std::vector<BlockWork> work(static_cast<std::size_t>(omp_get_max_threads()));
   auto best_pass = [&](int iterations, bool final_error) {
     ForcingConfig bc;
@@ -222,7 +244,7 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
     const double inf = std::numeric_limits<double>::infinity();
     BlockPass best{inf, inf, inf, inf, inf, 0.0};
     for (int r = 0; r < repeats; ++r) { // the best of the repeats, part by part
-      const BlockPass p = block_pass(g, bodies, m, cfg.kernel, cfg.radius, half_box, groups, bc, work);
+      const BlockPass p = block_pass(g, bodies, m, cfg.kernel, supports, groups, bc, work);
       best = {std::min(best.pose, p.pose),       std::min(best.gather, p.gather),
               std::min(best.forcing, p.forcing), std::min(best.scatter, p.scatter),
               std::min(best.wall, p.wall),       p.nodes};
@@ -271,23 +293,45 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
   auto reject = [](const std::string& option, const std::string& value, const std::string& accepted) {
     throw std::invalid_argument("ibm bench: " + option + " = " + value + "; accepted: " + accepted);
   };
-  if (cfg.n < 8)
-    reject("--size", std::to_string(cfg.n), ">= 8 nodes");
+  auto num = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  // The grid's six arrays stay below 6.5 GB in double at the largest size.
+  if (cfg.n < 8 || cfg.n > 512)
+    reject("--size", std::to_string(cfg.n), "8 to 512 nodes");
   if (cfg.spheres < 1)
     reject("--spheres", std::to_string(cfg.spheres), ">= 1");
-  if (!(cfg.radius > 0.0))
-    reject("--radius", std::to_string(cfg.radius), "> 0 grid spacings");
-  if (!(cfg.spacing > 0.0))
-    reject("--marker-spacing", std::to_string(cfg.spacing), "> 0 grid spacings");
+  // A support box (the sphere, the kernel's half width and a node) strictly narrower than the
+  // grid: its nodes map to distinct grid nodes (block_forcing.hpp), and a box that spans a whole
+  // periodic axis would need the coupled step's clamping.
+  const double h = kernel_half_width(cfg.kernel) + 1.0;
+  const double max_radius = (cfg.n - 3.0) / 2.0 - h;
+  if (!(cfg.radius > 0.0) || !(cfg.radius < max_radius))
+    reject("--radius", num(cfg.radius),
+           "> 0 and < " + num(max_radius) + " grid spacings for --size " + std::to_string(cfg.n) +
+               " and --kernel " + std::string(kernel_name(cfg.kernel)) + " (a support box, 2 (radius + " +
+               num(h) + ") + 3 nodes, narrower than the grid)");
+  // Random sequential placement without overlap jams near a volume fraction of 0.38: 0.3 at most.
+  const double max_spheres =
+      std::floor(0.3 * std::pow(double(cfg.n), 3) / (4.0 / 3.0 * std::numbers::pi * std::pow(cfg.radius, 3)));
+  if (cfg.spheres > max_spheres)
+    reject("--spheres", std::to_string(cfg.spheres),
+           "1 to " + num(max_spheres) + " for --size " + std::to_string(cfg.n) + " and --radius " +
+               num(cfg.radius) + " (a volume fraction of 0.3)");
+  // Markers: about 4 pi r^2 / s^2 a sphere, 20 million in all at most (some 2 GB of marker arrays).
+  const double markers =
+      4.0 * std::numbers::pi * cfg.radius * cfg.radius / (cfg.spacing * cfg.spacing) * cfg.spheres;
+  if (!(cfg.spacing > 0.0) || !(markers <= 2e7))
+    reject("--marker-spacing", num(cfg.spacing),
+           "> 0 grid spacings, at most 2e7 markers in all (" + num(cfg.spheres) + " spheres of radius " +
+               num(cfg.radius) + " need a spacing >= " +
+               num(std::sqrt(4.0 * std::numbers::pi * cfg.radius * cfg.radius * cfg.spheres / 2e7)) + ")");
   if (cfg.repeats < 1)
     reject("--repeats", std::to_string(cfg.repeats), ">= 1");
   if (cfg.base_case_iterations < 1)
     reject("--iterations", std::to_string(cfg.base_case_iterations), ">= 1 sweeps");
-  const double box = 2.0 * (cfg.radius + kernel_half_width(cfg.kernel) + 1.0) + 2.0;
-  if (cfg.n < box)
-    reject("--size", std::to_string(cfg.n),
-           ">= " + std::to_string(int(std::ceil(box))) + " nodes, a sphere's support box for --radius " +
-               std::to_string(cfg.radius) + " and --kernel " + std::string(kernel_name(cfg.kernel)));
   return cfg.double_precision ? bench<double>(cfg) : bench<float>(cfg);
 }
 

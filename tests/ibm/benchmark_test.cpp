@@ -58,21 +58,56 @@ TEST(Benchmark, ReportsTheGlobalAndTheBlockFigures) {
   EXPECT_GT(fig("block_forcing_ns_per_marker"), 0.0);
   EXPECT_GT(fig("sphere_forcing_markers_per_s"), 0.0);
   EXPECT_GT(fig("base_case_ib_step_s"), 0.0);
-  // The support: the marker sphere with the kernel's cube around it, at most its box (2 x 5.5 + 1
-  // nodes wide for radius 3, Roma3) and at least the ball of radius 3 + 1.5.
+  // The support: the marker sphere with the kernel's cube around it, cells within 3 + 1.5 of the
+  // centre along each axis (at most 10 a row: not the whole box, 12 or 13 nodes wide), and at least
+  // the ball of radius 3 + 1.5 (its volume, less 10 % for the lattice's rounding).
   const double nodes = fig("block_nodes_per_sphere");
-  EXPECT_LE(nodes, 13.0 * 13.0 * 13.0);
+  EXPECT_LE(nodes, 10.0 * 10.0 * 10.0);
   EXPECT_GE(nodes, 4.0 / 3.0 * M_PI * std::pow(3.0 + 1.5, 3) * 0.9);
 }
 
-TEST(Benchmark, RejectsAGridNarrowerThanASupportBox) {
-  li::BenchmarkConfig cfg;
-  cfg.n = 16; // a radius of 5.549 needs 19
-  try {
-    li::run_benchmark(cfg);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("--size = 16"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("19"), std::string::npos) << e.what();
+TEST(Benchmark, RunsAtTheSmallestGridItAccepts) {
+  // A support box is 2 (a_g + 2.5) + 3 = 19.1 nodes at most for the default radius: the smallest
+  // grid is 20, where boxes come within a node of wrapping a whole axis (run under the sanitizers
+  // this catches a stencil or a run outside its block).
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    li::BenchmarkConfig cfg;
+    cfg.n = 20;
+    cfg.spheres = 2;
+    cfg.repeats = 1;
+    cfg.seed = seed;
+    cfg.double_precision = true;
+    const auto figs = li::run_benchmark(cfg);
+    EXPECT_FALSE(figs.empty());
   }
+}
+
+TEST(Benchmark, RejectsBadOptionsByName) {
+  auto message = [](li::BenchmarkConfig cfg) {
+    try {
+      li::run_benchmark(cfg);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  li::BenchmarkConfig narrow;
+  narrow.n = 19; // a radius of 5.549 needs 20
+  EXPECT_NE(message(narrow).find("--radius = 5.549; accepted: > 0 and < 5"), std::string::npos)
+      << message(narrow);
+  li::BenchmarkConfig crowded;
+  crowded.n = 20;
+  crowded.spheres = 5;
+  EXPECT_NE(message(crowded).find("--spheres = 5; accepted: 1 to 3"), std::string::npos) << message(crowded);
+  li::BenchmarkConfig dense_markers;
+  dense_markers.spacing = 1e-4;
+  EXPECT_NE(message(dense_markers).find("--marker-spacing = 0.0001"), std::string::npos)
+      << message(dense_markers);
+  li::BenchmarkConfig huge;
+  huge.n = 5000;
+  EXPECT_NE(message(huge).find("--size = 5000; accepted: 8 to 512"), std::string::npos) << message(huge);
+  li::BenchmarkConfig no_repeats;
+  no_repeats.repeats = 0;
+  EXPECT_NE(message(no_repeats).find("--repeats = 0; accepted: >= 1"), std::string::npos)
+      << message(no_repeats);
 }

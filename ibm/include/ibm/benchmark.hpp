@@ -28,18 +28,22 @@ struct BenchmarkConfig {
   std::ostream* log = nullptr;   // progress lines, if given
 };
 
-// Figures, in order: threads, markers_per_sphere, markers_total; the global transfer:
-// pose_markers_per_s, plan_markers_per_s, interp_markers_per_s, spread_markers_per_s,
-// forcing_iteration_markers_per_s (one sweep), loads_markers_per_s; the spheres' block forcing, in
-// thread time per marker (one thread's cost) and per node of the support boxes:
-// block_pose_ns_per_marker, block_stencil_ns_per_marker (the stencils: nodes and weights),
-// block_interp_ns_per_marker (one interpolation), block_spread_ns_per_marker (one spreading with its
-// force update), block_forcing_ns_per_marker (the whole forcing: stencils, base_case_iterations
-// sweeps and the interpolation that measures the error left), block_gather_ns_per_node,
-// block_scatter_ns_per_node, block_nodes_per_sphere, sphere_forcing_markers_per_s (markers over the
-// wall time of a pass over all spheres on all threads: pose, gather, forcing, scatter); then
-// base_case_markers and base_case_ib_step_s (the spheres' part of one base-case IB step at that
-// rate, with the body loads: no impeller, no u* sampling, no waits for overlapping spheres).
+// Figures, in order: threads, markers_per_sphere, markers_total; the global transfer (the impeller's
+// code path, run here over the spheres' markers): pose_markers_per_s, plan_markers_per_s,
+// interp_markers_per_s, spread_markers_per_s, forcing_iteration_markers_per_s (one sweep),
+// loads_markers_per_s; the spheres' block forcing, in thread time per marker (one thread's cost)
+// and per support cell: block_pose_ns_per_marker, block_stencil_ns_per_marker (the stencils: nodes
+// and weights), block_interp_ns_per_marker (one interpolation), block_spread_ns_per_marker (one
+// spreading with its force update), block_forcing_ns_per_marker (the whole forcing: stencils,
+// base_case_iterations sweeps and the interpolation that measures the error left),
+// block_gather_ns_per_node, block_scatter_ns_per_node, block_nodes_per_sphere (support cells),
+// sphere_forcing_markers_per_s (markers over the wall time of a pass over all spheres on all
+// threads: pose, gather, forcing, scatter, and the barriers between groups of spheres whose
+// supports share no node); then base_case_markers and base_case_ib_step_s (the spheres' part of one
+// base-case IB step at that rate, with the body loads: no impeller, no u* sampling, no planning of
+// the supports). Every time is the best of `repeats`; the interpolation and the spreading are
+// differences of such bests (forcings cut after them), which a noisy machine can leave near zero
+// or below: raise `repeats`. Throws std::invalid_argument naming the option out of range.
 std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg);
 
 } // namespace lbmix::ibm
