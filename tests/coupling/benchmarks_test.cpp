@@ -47,10 +47,35 @@ TEST(BenchCoupled, ReportsStagesFluidAloneAndRatios) {
   cfg.threads = 1;
   const auto figures = run_coupled_benchmark(cfg);
   std::map<std::string, double> f(figures.begin(), figures.end());
-  for (const char* k : {"cells", "spheres", "markers", "threads", "timed_steps", "step_wall_s",
-                        "time_fluid_s", "time_ibm_s", "time_particles_s", "time_fluid_only_s",
-                        "time_ib_forcing_s", "ibm_particles_over_fluid", "step_over_fluid_only", "mlups"})
+  for (const char* k : {"cells",
+                        "spheres",
+                        "markers",
+                        "threads",
+                        "timed_steps",
+                        "step_wall_s",
+                        "time_fluid_s",
+                        "time_ibm_s",
+                        "time_particles_s",
+                        "time_fluid_only_s",
+                        "time_ib_forcing_s",
+                        "ibm_particles_over_fluid",
+                        "step_over_fluid_only",
+                        "mlups",
+                        "time_ib_other_bodies_s",
+                        "thread_time_ib_sphere_wait_s",
+                        "thread_time_ib_sphere_gather_s",
+                        "thread_time_ib_sphere_pose_s",
+                        "thread_time_ib_sphere_sweeps_s",
+                        "thread_time_ib_sphere_scatter_s"})
     ASSERT_TRUE(f.count(k)) << k;
+  // The IB forcing's parts: the two spheres' sweeps take time, the case has no other body, and on
+  // one thread the parts fit in the stage's time.
+  EXPECT_GT(f["thread_time_ib_sphere_sweeps_s"], 0.0);
+  EXPECT_EQ(f["time_ib_other_bodies_s"], 0.0);
+  EXPECT_LE(f["thread_time_ib_sphere_wait_s"] + f["thread_time_ib_sphere_gather_s"] +
+                f["thread_time_ib_sphere_pose_s"] + f["thread_time_ib_sphere_sweeps_s"] +
+                f["thread_time_ib_sphere_scatter_s"],
+            f["time_ib_forcing_s"]);
   EXPECT_EQ(f["cells"], 24.0 * 24 * 24);
   EXPECT_EQ(f["spheres"], 2.0);
   EXPECT_GT(f["markers"], 100.0);

@@ -21,6 +21,7 @@ struct Timing {
   double step_s = 0, fluid_s = 0, ibm_s = 0, particles_s = 0;
   double fluid_only_s = 0; // one plain Lattice::step of the same lattice (no IB sampling)
   std::vector<std::pair<std::string, double>> stages;
+  StepReport::IbParts ib; // the IB forcing's parts, summed over the timed steps
 };
 
 // Times `steps` coupled steps after `warmup` ones and as many plain fluid steps of the same lattice
@@ -40,12 +41,20 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
                p0 = timed.group_seconds("particles");
   using clock = std::chrono::steady_clock;
   double coupled_s = 0.0, fluid_s = 0.0;
+  StepReport::IbParts ib;
   constexpr int block = 4; // even: the fluid-only steps keep the AA parity of the coupled ones
   for (int done = 0; done < steps;) {
     const int n = std::min(block, steps - done);
     const auto t0 = clock::now();
-    for (int k = 0; k < n; ++k)
-      timed.advance(state);
+    for (int k = 0; k < n; ++k) {
+      const StepReport::IbParts& p = timed.advance(state).ib_parts;
+      ib.other_bodies += p.other_bodies;
+      ib.sphere_wait += p.sphere_wait;
+      ib.sphere_gather += p.sphere_gather;
+      ib.sphere_pose += p.sphere_pose;
+      ib.sphere_sweeps += p.sphere_sweeps;
+      ib.sphere_scatter += p.sphere_scatter;
+    }
     const auto t1 = clock::now();
     for (int k = 0; k < n; ++k)
       state.fluid->step();
@@ -60,6 +69,7 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
   t.fluid_s = timed.group_seconds("fluid") - f0;
   t.ibm_s = timed.group_seconds("ibm") - i0;
   t.particles_s = timed.group_seconds("particles") - p0;
+  t.ib = ib;
   for (std::size_t k = 0; k < timed.timers().size(); ++k)
     t.stages.emplace_back(timed.timers().name(k), timed.timers().seconds(k) - before[k]);
   if (log) {
@@ -67,6 +77,12 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
     *log << fmt::format("fluid only (the same lattice, {} plain steps interleaved with the coupled ones in "
                         "blocks of {}): {:.4f} ms per step\n",
                         steps, block, 1e3 * t.fluid_only_s);
+    const double ms = 1e3 / steps;
+    *log << fmt::format("ib_forcing by part (ms per step): other bodies {:.3f} (wall); the spheres' "
+                        "(summed over the threads) waits {:.3f}, gather {:.3f}, pose {:.3f}, sweeps {:.3f}, "
+                        "scatter {:.3f}\n",
+                        ms * ib.other_bodies, ms * ib.sphere_wait, ms * ib.sphere_gather, ms * ib.sphere_pose,
+                        ms * ib.sphere_sweeps, ms * ib.sphere_scatter);
   }
   return t;
 }
@@ -116,6 +132,15 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
     out.emplace_back("time_ibm_s" + suffix, t.ibm_s);
     out.emplace_back("time_particles_s" + suffix, t.particles_s);
     out.emplace_back("time_fluid_only_s" + suffix, t.fluid_only_s * double(cfg.steps));
+    // The IB forcing's parts over the timed steps: the other bodies' forcing (wall), the spheres'
+    // parts in thread time (summed over the threads: divided by the threads, their share of the
+    // stage's wall time when the threads are balanced).
+    out.emplace_back("time_ib_other_bodies_s" + suffix, t.ib.other_bodies);
+    out.emplace_back("thread_time_ib_sphere_wait_s" + suffix, t.ib.sphere_wait);
+    out.emplace_back("thread_time_ib_sphere_gather_s" + suffix, t.ib.sphere_gather);
+    out.emplace_back("thread_time_ib_sphere_pose_s" + suffix, t.ib.sphere_pose);
+    out.emplace_back("thread_time_ib_sphere_sweeps_s" + suffix, t.ib.sphere_sweeps);
+    out.emplace_back("thread_time_ib_sphere_scatter_s" + suffix, t.ib.sphere_scatter);
     // Everything the coupling adds to a step (sampling u* in the fluid step, the IB forcing, the
     // loads, the particles) over the fluid alone, and the whole step over the fluid alone.
     out.emplace_back("ibm_particles_over_fluid" + suffix, (t.step_s - t.fluid_only_s) / t.fluid_only_s);

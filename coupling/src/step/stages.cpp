@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <omp.h>
@@ -263,10 +264,16 @@ public:
     fc.measure_final_error = true;
     double err_max = 0.0, err_sq = 0.0;
     int iterations = 0;
+    using clock = std::chrono::steady_clock;
+    auto seconds = [](clock::time_point a, clock::time_point b) {
+      return std::chrono::duration<double>(b - a).count();
+    };
+    rep.ib_parts = {};
     // Other bodies (the impeller) first, by the global forcing on their markers; the spheres then
     // see its correction.
     const std::size_t spheres = s.spheres.size(), first_other = spheres;
     if (first_other < s.body_count()) {
+      const auto t_other = clock::now();
       const std::size_t m0 = s.bodies.marker_begin[first_other], m1 = s.markers.size();
       copy_markers(s.markers, m0, m1, other_, true);
       plan_.build(lat.size(), g.periodic, 1.0, s.config.kernel, other_);
@@ -275,6 +282,7 @@ public:
       err_max = std::max(err_max, r.final_error.max);
       err_sq += r.final_error.rms * r.final_error.rms * double(m1 - m0);
       iterations = std::max(iterations, r.iterations);
+      rep.ib_parts.other_bodies = seconds(t_other, clock::now());
     }
     // The spheres, each on its own dense block (ibm/block_forcing.hpp). Spheres are grouped into
     // cells at least one support box wide; cells are coloured by the parity of their indices, so two
@@ -294,23 +302,33 @@ public:
       const int threads = omp_get_max_threads();
       if (int(work_.size()) < threads)
         work_.resize(std::size_t(threads));
+      for (auto& w : work_)
+        w.parts = {};
       const bool parallel = spheres >= 8 && threads > 1;
       std::atomic<std::size_t> next_cell{0};
 #pragma omp parallel if (parallel)
       {
         auto& w = work_[std::size_t(omp_get_thread_num())];
         auto force_sphere = [&](std::size_t i) {
+          const auto t0 = clock::now();
           const auto& bx = s.supports.sphere_box[i];
           w.block.reshape({bx[0], bx[2], bx[4]}, {bx[1] - bx[0] + 1, bx[3] - bx[2] + 1, bx[5] - bx[4] + 1});
           const ibm::BlockRun* runs = s.supports.runs.data() + s.supports.run_begin[i];
           const std::size_t n_runs = s.supports.run_begin[i + 1] - s.supports.run_begin[i];
           w.block.gather(g, runs, n_runs);
+          const auto t1 = clock::now();
           const std::size_t b = s.sphere_body[i], m0 = s.bodies.marker_begin[b];
           ibm::pose_markers(s.bodies, s.markers, b, b + 1);
+          const auto t2 = clock::now();
           const auto r =
               ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, w.block, s.markers, m0,
                                         m0 + s.bodies.marker_count(b), fc, w.scratch);
+          const auto t3 = clock::now();
           w.block.scatter(g, runs, n_runs);
+          w.parts.sphere_gather += seconds(t0, t1);
+          w.parts.sphere_pose += seconds(t1, t2);
+          w.parts.sphere_sweeps += seconds(t2, t3);
+          w.parts.sphere_scatter += seconds(t3, clock::now());
           sphere_error_[i] = {r.max_error, r.sum_sq_error};
           sphere_iterations_[i] = r.iterations;
         };
@@ -324,14 +342,23 @@ public:
             // The spheres it waits for lie in cells taken before its own, so they finish (by
             // induction over the order) and the wait ends; acquire: their scatter's writes to the
             // grid are seen here.
+            const auto t_wait = clock::now();
             for (std::size_t d = dep_begin_[i]; d < dep_begin_[i + 1]; ++d)
               for (int spins = 0;
                    std::atomic_ref<std::uint8_t>(done_[deps_[d]]).load(std::memory_order_acquire) == 0;)
                 cpu_relax(spins);
+            w.parts.sphere_wait += seconds(t_wait, clock::now());
             force_sphere(i);
             std::atomic_ref<std::uint8_t>(done_[i]).store(1, std::memory_order_release);
           }
         }
+      }
+      for (const auto& w : work_) {
+        rep.ib_parts.sphere_wait += w.parts.sphere_wait;
+        rep.ib_parts.sphere_gather += w.parts.sphere_gather;
+        rep.ib_parts.sphere_pose += w.parts.sphere_pose;
+        rep.ib_parts.sphere_sweeps += w.parts.sphere_sweeps;
+        rep.ib_parts.sphere_scatter += w.parts.sphere_scatter;
       }
       for (std::size_t i = 0; i < spheres; ++i) { // in sphere order: independent of the threads
         err_max = std::max(err_max, sphere_error_[i][0]);
@@ -490,6 +517,7 @@ private:
   struct Work {
     ibm::GridBlock block;
     ibm::BlockForcingScratch scratch;
+    StepReport::IbParts parts; // this thread's share of the step's (diagnostics)
   };
   ibm::SpreadPlan plan_;
   ibm::MarkerSet other_;

@@ -34,6 +34,14 @@ struct StepReport {
   int forcing_iterations = 0;          // sweeps done
   particles::StepStats events;         // hard-sphere events
   particles::BodyContactStats contact; // sphere-body contacts (summed over contact bodies)
+  // The IB forcing stage's time by part in its last step: the other bodies' (the impeller's)
+  // global forcing in wall seconds; the spheres' parts in seconds summed over the threads (waits
+  // for overlapping spheres before them, support gathered into the block, markers posed, sweeps,
+  // scatter).
+  struct IbParts {
+    double other_bodies = 0, sphere_wait = 0, sphere_gather = 0, sphere_pose = 0, sphere_sweeps = 0,
+           sphere_scatter = 0;
+  } ib_parts;
 };
 
 struct StageInfo {
