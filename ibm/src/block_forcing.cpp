@@ -385,9 +385,17 @@ void GridBlock::reshape(const std::array<int, 3>& lo_, const std::array<int, 3>&
   lo = lo_;
   n = n_;
   // Grown only: a resize down and up again would clear the regrown part each time (the gather
-  // writes every node of the box anyway).
-  if (u.size() < 4 * size())
-    u.resize(4 * size());
+  // writes every node it needs anyway). A growth beyond the capacity frees the old array first (its
+  // values are not needed: no copy, and the two never held at once) and leaves a quarter more room,
+  // so that a block whose box varies a little (a rotating body's) is not reallocated step after step.
+  const std::size_t need = 4 * size();
+  if (u.size() < need) {
+    if (u.capacity() < need) {
+      decltype(u)().swap(u);
+      u.reserve(need + need / 4);
+    }
+    u.resize(need);
+  }
 }
 
 template <class Real>

@@ -64,7 +64,7 @@ struct GridBlock {
   double response = 1.0; // the last block_direct_forcing's (ForcingConfig::response), for the scatter
   std::size_t size() const { return std::size_t(n[0]) * std::size_t(n[1]) * std::size_t(n[2]); }
   // Sets lo and n and sizes the array to at least 4 size() (never shrinks it: no allocation and no
-  // clearing once large enough).
+  // clearing once large enough; a growth leaves a quarter more room).
   void reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_);
   // gather copies the grid's velocity in the box into the block (wrapping periodic axes); scatter
   // adds (u_block - u_grid)/response to the grid's force and then copies the block's velocity into

@@ -24,8 +24,11 @@
 //                      The planned supports become the current ones (without the fluid stage before
 //                      it, it plans, resets the last supports' force and samples u* itself: the same
 //                      values); the markers of every body are driven to the rigid surface velocity by
-//                      multi-direct forcing (ibm::direct_forcing for the impeller, then each sphere on
-//                      its own dense block, ibm/block_forcing.hpp; response 1/rho).
+//                      multi-direct forcing (first the other bodies, the impeller, all their
+//                      markers together on one dense block of their stencils' box, or by
+//                      ibm::direct_forcing onto the grid where that box would exceed 2^25 nodes;
+//                      then each sphere on its own dense block, ibm/block_forcing.hpp; response
+//                      1/rho).
 //                      Driving u* rather than the collision's own velocity (half the force, response
 //                      1/(2 rho)) avoids a neutral period-two mode in which the IB force alternates
 //                      in sign (seen as a growing oscillation of free spheres).

@@ -137,6 +137,9 @@ struct IbSupportCells {
   std::vector<ibm::BlockRun> runs;                // the supports' row runs, sphere after sphere
   std::vector<std::size_t> run_begin;             // runs of sphere i: [run_begin[i], run_begin[i + 1])
   std::vector<std::size_t> body_cells;            // cells marked for non-sphere bodies
+  // The box of every stencil node of the non-sphere bodies' markers (lo, hi per axis, wrapped
+  // coordinates; hi < lo when there are none): where their forcing's block lies.
+  std::array<int, 6> body_box{0, -1, 0, -1, 0, -1};
 };
 // The supports of the last IB forcing (where its force lives), and the mask: one byte per lattice
 // cell, bit 1 set on the supports of the last forcing, or, once the fluid stage has planned the
