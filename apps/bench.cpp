@@ -89,7 +89,7 @@ void register_bench(CLI::App& app, Action& action) {
 
   static IbmOptions ibm_opt;
   auto* ib =
-      bench->add_subcommand("ibm", "The IB kernels: the global transfer (the impeller's) and the spheres' "
+      bench->add_subcommand("ibm", "The IB kernels: the global transfer onto the grid and the spheres' "
                                    "forcing on dense blocks as the coupled step runs it, split into its "
                                    "parts (spheres of the base case's marker radius, markers 0.7 apart)");
   ib->add_option("--size", ibm_opt.cfg.n, "Edge of the periodic grid [nodes]")->capture_default_str();

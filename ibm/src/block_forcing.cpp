@@ -382,13 +382,12 @@ void for_block(const GridView<Real>& g, const GridBlock& b, Fn&& fn) {
 } // namespace
 
 void GridBlock::reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_) {
-  lo = lo_;
-  n = n_;
+  const std::size_t size_ = std::size_t(n_[0]) * std::size_t(n_[1]) * std::size_t(n_[2]);
   // Grown only: a resize down and up again would clear the regrown part each time (the gather
   // writes every node it needs anyway). A growth beyond the capacity frees the old array first (its
   // values are not needed: no copy, and the two never held at once) and leaves a quarter more room,
   // so that a block whose box varies a little (a rotating body's) is not reallocated step after step.
-  const std::size_t need = 4 * size();
+  const std::size_t need = 4 * size_;
   if (u.size() < need) {
     if (u.capacity() < need) {
       decltype(u)().swap(u);
@@ -396,6 +395,8 @@ void GridBlock::reshape(const std::array<int, 3>& lo_, const std::array<int, 3>&
     }
     u.resize(need);
   }
+  lo = lo_; // after the allocation (which may throw)
+  n = n_;
 }
 
 template <class Real>

@@ -354,63 +354,88 @@ TEST(IbForcing, TheMaskMarksExactlyTheSupportsInAnyStageOrder) {
 TEST(IbForcing, TheOtherBodiesOnTheirBlockEqualTheGlobalForcing) {
   // The non-sphere bodies are forced on one dense block of their stencils' box (as a sphere): the
   // same sweeps over all their markers at once as the global forcing onto the grid, round-off
-  // apart. A paddle inside the box, one across the periodic x faces (its box then spans the axis),
-  // one across the y and z faces; the global forcing run on a copy of the grid and the markers as
-  // the fluid stage left them.
-  for (const Eigen::Vector3d& centre : {Eigen::Vector3d{12.0, 12.0, 12.0}, Eigen::Vector3d{0.3, 12.0, 12.0},
-                                        Eigen::Vector3d{12.0, 23.6, 0.4}}) {
+  // apart. In a periodic box: a paddle inside it, one across the periodic x faces (its box then
+  // spans the axis), one across the y and z faces, one wholly beyond the x+ face (its markers'
+  // coordinates unwrapped, its box too); in a box with walls on x and z, a paddle within a node of
+  // the x- and z+ walls. Two steps each (the marks of the first cleared by the second); the global
+  // forcing run on a copy of the grid and the markers as the fluid stage left them.
+  struct Case {
+    Eigen::Vector3d centre;
+    bool walls;
+  };
+  const Case cases[] = {{{12.0, 12.0, 12.0}, false},
+                        {{0.3, 12.0, 12.0}, false},
+                        {{12.0, 23.6, 0.4}, false},
+                        {{36.2, 11.7, 12.4}, false},
+                        {{0.6, 12.0, 22.7}, true}};
+  for (const Case& cs : cases) {
     auto c = periodic(24, 0.8);
+    if (cs.walls) {
+      for (const auto f : {lbm::XMinus, lbm::XPlus, lbm::ZMinus, lbm::ZPlus})
+        c.lattice.boundaries.faces[f].type = lbm::FaceType::Wall;
+    }
     c.body_force = {2e-6, -1e-6, 3e-6};
     BodyInit paddle = rotating_paddle(0.01);
-    paddle.centre = centre;
+    paddle.centre = cs.centre;
+    if (cs.walls) // along y, so that it stays a node from the x and z walls while it turns a little
+      paddle.angular_velocity = {0.0, 0.002, 0.0};
     auto st = make_state(c, {}, {paddle});
     auto fluid = make_fluid_stage();
     auto forcing = make_ib_forcing_stage();
-    StepReport rep;
-    fluid->run(st, rep); // plans the supports and samples u* there
-    auto& lat = *st.fluid;
-    const std::size_t n = lat.cells();
-    std::array<std::vector<double>, 3> u, f;
-    for (int a = 0; a < 3; ++a) {
-      u[a].assign(lat.velocity(a), lat.velocity(a) + n);
-      f[a].assign(lat.force(a), lat.force(a) + n);
-    }
-    ibm::MarkerSet m = st.markers;
-    forcing->run(st, rep);
-    ibm::GridView<double> g;
-    g.n = lat.size();
-    g.periodic = {true, true, true};
-    for (int a = 0; a < 3; ++a) {
-      g.u[a] = u[a].data();
-      g.force[a] = f[a].data();
-    }
-    ibm::ForcingConfig fc;
-    fc.response = 1.0;
-    fc.max_iterations = st.config.forcing_iterations;
-    fc.tolerance = st.config.forcing_tolerance;
-    fc.measure_final_error = true;
-    ibm::SpreadPlan plan;
-    plan.build(g.n, g.periodic, 1.0, st.config.kernel, m);
-    const auto r = ibm::direct_forcing(g, plan, m, fc);
-    double fmax = 0.0, dforce = 0.0;
-    for (int a = 0; a < 3; ++a)
-      for (std::size_t l = 0; l < m.size(); ++l) {
-        fmax = std::max(fmax, std::abs(m.force[a][l]));
-        dforce = std::max(dforce, std::abs(m.force[a][l] - st.markers.force[a][l]));
+    auto kinematics = make_body_kinematics_stage();
+    const std::string where = "paddle at (" + std::to_string(cs.centre[0]) + ", " +
+                              std::to_string(cs.centre[1]) + ", " + std::to_string(cs.centre[2]) + ")" +
+                              (cs.walls ? " with walls" : "");
+    for (int step = 0; step < 2; ++step) {
+      StepReport rep;
+      fluid->run(st, rep); // plans the supports and samples u* there
+      auto& lat = *st.fluid;
+      const std::size_t n = lat.cells();
+      std::array<std::vector<double>, 3> u, f;
+      for (int a = 0; a < 3; ++a) {
+        u[a].assign(lat.velocity(a), lat.velocity(a) + n);
+        f[a].assign(lat.force(a), lat.force(a) + n);
       }
-    EXPECT_GT(fmax, 1e-6) << "the paddle at " << centre.transpose() << " is forced";
-    EXPECT_LE(dforce, 1e-12 * fmax) << centre.transpose();
-    double umax = 0.0, du = 0.0, ffmax = 0.0, df = 0.0;
-    for (int a = 0; a < 3; ++a)
-      for (std::size_t i = 0; i < n; ++i) {
-        umax = std::max(umax, std::abs(u[a][i]));
-        du = std::max(du, std::abs(u[a][i] - lat.velocity(a)[i]));
-        ffmax = std::max(ffmax, std::abs(f[a][i]));
-        df = std::max(df, std::abs(f[a][i] - lat.force(a)[i]));
+      ibm::MarkerSet m = st.markers;
+      forcing->run(st, rep);
+      ibm::GridView<double> g;
+      g.n = lat.size();
+      for (int a = 0; a < 3; ++a) {
+        g.periodic[std::size_t(a)] = c.lattice.boundaries.periodic(a);
+        g.u[std::size_t(a)] = u[std::size_t(a)].data();
+        g.force[std::size_t(a)] = f[std::size_t(a)].data();
       }
-    EXPECT_LE(du, 1e-12 * umax) << centre.transpose();
-    EXPECT_LE(df, 1e-12 * ffmax) << centre.transpose();
-    EXPECT_NEAR(rep.no_slip.max, r.final_error.max, 1e-12 * r.final_error.max) << centre.transpose();
+      ibm::ForcingConfig fc;
+      fc.response = 1.0;
+      fc.max_iterations = st.config.forcing_iterations;
+      fc.tolerance = st.config.forcing_tolerance;
+      fc.measure_final_error = true;
+      ibm::SpreadPlan plan;
+      plan.build(g.n, g.periodic, 1.0, st.config.kernel, m);
+      const auto r = ibm::direct_forcing(g, plan, m, fc);
+      double fmax = 0.0, dforce = 0.0;
+      for (int a = 0; a < 3; ++a)
+        for (std::size_t l = 0; l < m.size(); ++l) {
+          fmax = std::max(fmax, std::abs(m.force[a][l]));
+          dforce = std::max(dforce, std::abs(m.force[a][l] - st.markers.force[a][l]));
+        }
+      EXPECT_GT(fmax, 1e-7) << where << " is forced, step " << step;
+      EXPECT_LE(dforce, 1e-12 * fmax) << where << ", step " << step;
+      double umax = 0.0, du = 0.0, ffmax = 0.0, df = 0.0;
+      for (int a = 0; a < 3; ++a)
+        for (std::size_t i = 0; i < n; ++i) {
+          umax = std::max(umax, std::abs(u[a][i]));
+          du = std::max(du, std::abs(u[a][i] - lat.velocity(a)[i]));
+          ffmax = std::max(ffmax, std::abs(f[a][i]));
+          df = std::max(df, std::abs(f[a][i] - lat.force(a)[i]));
+        }
+      EXPECT_LE(du, 1e-12 * umax) << where << ", step " << step;
+      EXPECT_LE(df, 1e-12 * ffmax) << where << ", step " << step;
+      EXPECT_NEAR(rep.no_slip.max, r.final_error.max, 1e-12 * r.final_error.max)
+          << where << ", step " << step;
+      kinematics->run(st, rep);
+      ++st.step;
+    }
   }
 }
 

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <fmt/format.h>
+#include <limits>
 #include <omp.h>
 #include <stdexcept>
 #include <thread>
@@ -169,15 +170,18 @@ void plan_supports(SystemState& s) {
   ibm::pose_markers(s.bodies, s.markers, first_other, s.body_count());
   const int w = ibm::kernel_width(s.config.kernel);
   const std::size_t m_end = s.markers.size();
-  std::array<int, 6> box{n[0], -1, n[1], -1, n[2], -1};
+  // Their box from the stencils' first nodes unwrapped (as a sphere's box: block_forcing.hpp maps a
+  // stencil's nodes from its unwrapped start), then as support_box clamps one: to a wall axis, and
+  // to [0, n) on a periodic axis it spans.
+  std::array<int, 6> box{std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
+                         std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
+                         std::numeric_limits<int>::max(), std::numeric_limits<int>::min()};
   for (std::size_t m = s.bodies.marker_begin[first_other]; m < m_end; ++m) {
     ibm::AxisStencil st[3];
     for (int a = 0; a < 3; ++a) {
       st[a] = ibm::make_axis_stencil(s.config.kernel, s.markers.position[a][m], n[a], periodic[a]);
-      for (int k = 0; k < w; ++k) {
-        box[std::size_t(2 * a)] = std::min(box[std::size_t(2 * a)], st[a].node[k]);
-        box[std::size_t(2 * a + 1)] = std::max(box[std::size_t(2 * a + 1)], st[a].node[k]);
-      }
+      box[std::size_t(2 * a)] = std::min(box[std::size_t(2 * a)], st[a].lo);
+      box[std::size_t(2 * a + 1)] = std::max(box[std::size_t(2 * a + 1)], st[a].lo + w - 1);
     }
     for (int k = 0; k < w; ++k)
       for (int j = 0; j < w; ++j)
@@ -188,8 +192,20 @@ void plan_supports(SystemState& s) {
           mask[idx] |= kSupportBit | kOtherBit;
         }
   }
-  if (m_end > s.bodies.marker_begin[first_other])
+  if (m_end > s.bodies.marker_begin[first_other]) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      int& lo = box[2 * a];
+      int& hi = box[2 * a + 1];
+      if (!periodic[a]) {
+        lo = std::max(lo, 0);
+        hi = std::min(hi, n[a] - 1);
+      } else if (hi - lo + 1 >= n[a]) {
+        lo = 0;
+        hi = n[a] - 1;
+      }
+    }
     next.body_box = box;
+  }
 }
 
 // Undoes the last forcing where the fluid step has not (sup.force_reset): its force lived only
@@ -403,39 +419,51 @@ public:
   }
 
 private:
-  // The runs of the non-sphere bodies' cells (kOtherBit) in their box, row by row, into
-  // other_runs_; false (the global forcing instead) when the box would be a block of more than
-  // kMaxOtherBlock nodes (32 bytes each), or there is none.
-  static constexpr std::size_t kMaxOtherBlock = std::size_t(1) << 25;
+  // The runs of the non-sphere bodies' cells (kOtherBit) in their box (unwrapped: its rows may
+  // cross a periodic face, where a run ends), row by row, into other_runs_; false (the global
+  // forcing instead) when there is none or the block would exceed max(2^20, cells / 8) nodes or
+  // 2^25 (32 bytes a node: at most 5 bytes a lattice cell, with the reserve, against the lattice's
+  // some 200; the memory estimate's margin holds it).
   bool other_block_runs(const SystemState& s) {
     const auto& bx = s.supports.body_box;
     if (bx[1] < bx[0] || bx[3] < bx[2] || bx[5] < bx[4])
       return false;
+    const auto& lat = *s.fluid;
+    const auto n = lat.size();
     const std::size_t nbx = std::size_t(bx[1] - bx[0] + 1), nby = std::size_t(bx[3] - bx[2] + 1),
                       nbz = std::size_t(bx[5] - bx[4] + 1);
-    if (nbx * nby * nbz > kMaxOtherBlock)
+    const std::size_t limit = std::min(std::size_t(1) << 25, std::max(std::size_t(1) << 20, lat.cells() / 8));
+    if (nbx * nby * nbz > limit)
       return false;
-    const auto& lat = *s.fluid;
+    auto wrap = [](int i, int m) { return (i % m + m) % m; };
     const std::uint8_t* mask = s.supports.mask.data();
+    const std::uint64_t any = 0x0101010101010101ull * kOtherBit;
     other_runs_.clear();
     for (std::size_t z = 0; z < nbz; ++z)
       for (std::size_t y = 0; y < nby; ++y) {
-        const std::size_t row = lat.index(bx[0], bx[2] + int(y), bx[4] + int(z));
+        const std::size_t row = lat.index(0, wrap(bx[2] + int(y), n[1]), wrap(bx[4] + int(z), n[2]));
         const std::uint32_t block_row = std::uint32_t((z * nby + y) * nbx);
-        for (std::size_t x = 0; x < nbx;) {
-          if (!(mask[row + x] & kOtherBit)) {
-            // Most of the box is empty: 8 unmarked bytes skipped at once.
-            std::uint64_t v = 1;
-            if (x + 8 <= nbx)
-              std::memcpy(&v, mask + row + x, 8);
-            x += (x + 8 <= nbx && !(v & (0x0101010101010101ull * kOtherBit))) ? 8 : 1;
-            continue;
+        // The row in pieces that do not cross the periodic x face.
+        for (std::size_t p0 = 0; p0 < nbx;) {
+          const std::size_t gx0 = std::size_t(wrap(bx[0] + int(p0), n[0]));
+          const std::size_t p1 = std::min(nbx, p0 + (std::size_t(n[0]) - gx0));
+          const std::uint8_t* m = mask + row + gx0; // m[x - p0]: the cell of box column x
+          for (std::size_t x = p0; x < p1;) {
+            if (!(m[x - p0] & kOtherBit)) {
+              // Most of the box is empty: 8 unmarked bytes skipped at once.
+              std::uint64_t v = 1;
+              if (x + 8 <= p1)
+                std::memcpy(&v, m + (x - p0), 8);
+              x += (x + 8 <= p1 && !(v & any)) ? 8 : 1;
+              continue;
+            }
+            std::size_t e = x + 1;
+            while (e < p1 && (m[e - p0] & kOtherBit))
+              ++e;
+            other_runs_.push_back({row + gx0 + (x - p0), block_row + std::uint32_t(x), std::uint32_t(e - x)});
+            x = e;
           }
-          std::size_t e = x + 1;
-          while (e < nbx && (mask[row + e] & kOtherBit))
-            ++e;
-          other_runs_.push_back({row + x, block_row + std::uint32_t(x), std::uint32_t(e - x)});
-          x = e;
+          p0 = p1;
         }
       }
     return true;

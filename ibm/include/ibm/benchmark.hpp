@@ -1,9 +1,10 @@
 #pragma once
 // `lbmix bench ibm`: throughput of the immersed-boundary substeps on a grid of the base-case
 // spacing (Δ = 1, spheres of the base case's marker radius with markers 0.7Δ apart, randomly placed
-// without overlap), in two forms: the global transfer over a whole marker set (the impeller's path
-// in the coupled step: a spread plan, interpolation and spreading on the grid) and the spheres'
-// forcing on per-sphere dense blocks (the coupled step's path for spheres: ibm/block_forcing.hpp).
+// without overlap), in two forms: the global transfer over a whole marker set (a spread plan,
+// interpolation and spreading on the grid: the coupled step's path for other bodies whose box is too
+// large for a block) and the forcing on per-sphere dense blocks (the coupled step's path for spheres
+// and other bodies: ibm/block_forcing.hpp).
 #include "ibm/kernel.hpp"
 
 #include <ostream>
@@ -28,8 +29,8 @@ struct BenchmarkConfig {
   std::ostream* log = nullptr;   // progress lines, if given
 };
 
-// Figures, in order: threads, markers_per_sphere, markers_total; the global transfer (the impeller's
-// code path, run here over the spheres' markers): pose_markers_per_s, plan_markers_per_s,
+// Figures, in order: threads, markers_per_sphere, markers_total; the global transfer (run here over
+// the spheres' markers): pose_markers_per_s, plan_markers_per_s,
 // interp_markers_per_s, spread_markers_per_s, forcing_iteration_markers_per_s (one sweep),
 // loads_markers_per_s; the spheres' block forcing, in thread time per marker (one thread's cost)
 // and per support cell: block_pose_ns_per_marker, block_stencil_ns_per_marker (the stencils: nodes

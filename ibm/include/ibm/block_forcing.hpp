@@ -16,7 +16,8 @@
 //
 // Used by the coupling for the spheres, each on its own block, in parallel: a sphere waits only for
 // the spheres before it (in an order by a 2 x 2 x 2 colouring of positions) whose supports overlap
-// its own (coupling/src/step/stages.cpp), each sphere's block serially.
+// its own (coupling/src/step/stages.cpp), each sphere's block serially; and, before them, for all
+// the other bodies' markers (the impeller) together on one block of their stencils' box.
 #include "ibm/direct_forcing.hpp"
 #include "ibm/grid_view.hpp"
 #include "ibm/kernel.hpp"
@@ -54,7 +55,7 @@ struct LineAlignedAllocator {
 };
 
 // A dense box of nodes lo .. lo + n - 1 per axis (lo unwrapped: on a periodic axis the box may cross
-// the faces, or span the whole axis; on a wall axis it lies in [0, grid n)), with a copy of the
+// the faces, or span the whole axis from lo = 0; on a wall axis it lies in [0, grid n)), with a copy of the
 // velocity there; x fastest, the three components of a node interleaved with a fourth zero
 // (u[4 k + a], k the block index): one 4-wide vector per node for the sweeps.
 struct GridBlock {

@@ -26,7 +26,8 @@
 //                      values); the markers of every body are driven to the rigid surface velocity by
 //                      multi-direct forcing (first the other bodies, the impeller, all their
 //                      markers together on one dense block of their stencils' box, or by
-//                      ibm::direct_forcing onto the grid where that box would exceed 2^25 nodes;
+//                      ibm::direct_forcing onto the grid where that box would exceed max(2^20,
+//                      cells / 8) or 2^25 nodes;
 //                      then each sphere on its own dense block, ibm/block_forcing.hpp; response
 //                      1/rho).
 //                      Driving u* rather than the collision's own velocity (half the force, response

@@ -137,15 +137,18 @@ struct IbSupportCells {
   std::vector<ibm::BlockRun> runs;                // the supports' row runs, sphere after sphere
   std::vector<std::size_t> run_begin;             // runs of sphere i: [run_begin[i], run_begin[i + 1])
   std::vector<std::size_t> body_cells;            // cells marked for non-sphere bodies
-  // The box of every stencil node of the non-sphere bodies' markers (lo, hi per axis, wrapped
-  // coordinates; hi < lo when there are none): where their forcing's block lies.
+  // The box of the non-sphere bodies' stencils (lo, hi per axis; hi < lo when there are none):
+  // where their forcing's block lies. Unwrapped, as a sphere's box (from the stencils' unwrapped
+  // first nodes: it may cross a periodic face), clamped to [0, n) on a wall axis and on a periodic
+  // axis it spans.
   std::array<int, 6> body_box{0, -1, 0, -1, 0, -1};
 };
 // The supports of the last IB forcing (where its force lives), and the mask: one byte per lattice
 // cell, bit 1 set on the supports of the last forcing, or, once the fluid stage has planned the
 // coming forcing (`planned_step` = the step being done), on those of `next`; bit 2 then on the
 // last forcing's supports until their force is reset (by the fluid step that uses it, or by the
-// forcing's adopting the plan).
+// forcing's adopting the plan); bit 4 with bit 1 on the non-sphere bodies' stencil cells (also
+// those in a sphere's support): the cells their block forcing gathers and scatters.
 struct IbSupports : IbSupportCells {
   std::vector<std::uint8_t> mask;
   IbSupportCells next;
