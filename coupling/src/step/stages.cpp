@@ -302,35 +302,50 @@ public:
     // Other bodies (the impeller) first, all their markers together; the spheres then see its
     // correction.
     const std::size_t spheres = s.spheres.size(), first_other = spheres;
-    if (first_other < s.body_count()) {
+    const bool others = first_other < s.body_count();
+    const std::size_t om0 = others ? s.bodies.marker_begin[first_other] : 0, om1 = s.markers.size();
+    const bool other_on_block = others && other_block_runs(s);
+    double other_err_max = 0.0, other_err_sq = 0.0;
+    int other_iterations = 0;
+    // On one dense block of their stencils' box, as a sphere (ibm/block_forcing.hpp): the same
+    // sweeps over all their markers at once as the global forcing below, round-off apart (tested),
+    // on one thread while the others force the spheres that do not overlap the box (those that do
+    // wait for it); the demo tank's impeller 2.4 -> 0.6 ms a step, the base tank's 24 -> 13-19 ms
+    // (its box 147 x 147 x 166 nodes, 115 MB, for 101 620 cells).
+    auto force_other_block = [&] {
       const auto t_other = clock::now();
-      const std::size_t m0 = s.bodies.marker_begin[first_other], m1 = s.markers.size();
-      if (other_block_runs(s)) {
-        // On one dense block of their stencils' box, as a sphere (ibm/block_forcing.hpp): the
-        // same sweeps over all their markers at once as the global forcing below, round-off apart
-        // (tested), on this thread; the demo tank's impeller 2.4 -> 0.6 ms a step, the base tank's
-        // 24 -> 13-19 ms (its box 147 x 147 x 166 nodes, 115 MB, for 101 620 cells).
-        const auto& bx = s.supports.body_box;
-        other_block_.reshape({bx[0], bx[2], bx[4]},
-                             {bx[1] - bx[0] + 1, bx[3] - bx[2] + 1, bx[5] - bx[4] + 1});
-        other_block_.gather(g, other_runs_.data(), other_runs_.size());
-        const auto r = ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, other_block_,
-                                                 s.markers, m0, m1, fc, other_scratch_);
-        other_block_.scatter(g, other_runs_.data(), other_runs_.size());
-        err_max = std::max(err_max, r.max_error);
-        err_sq += r.sum_sq_error;
-        iterations = std::max(iterations, r.iterations);
-      } else {
-        copy_markers(s.markers, m0, m1, other_, true);
-        plan_.build(lat.size(), g.periodic, 1.0, s.config.kernel, other_);
-        const auto r = ibm::direct_forcing(g, plan_, other_, fc);
-        copy_markers(other_, 0, m1 - m0, s.markers, false, m0);
-        err_max = std::max(err_max, r.final_error.max);
-        err_sq += r.final_error.rms * r.final_error.rms * double(m1 - m0);
-        iterations = std::max(iterations, r.iterations);
-      }
+      const auto& bx = s.supports.body_box;
+      other_block_.reshape({bx[0], bx[2], bx[4]}, {bx[1] - bx[0] + 1, bx[3] - bx[2] + 1, bx[5] - bx[4] + 1});
+      other_block_.gather(g, other_runs_.data(), other_runs_.size());
+      const auto r = ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, other_block_,
+                                               s.markers, om0, om1, fc, other_scratch_);
+      other_block_.scatter(g, other_runs_.data(), other_runs_.size());
+      other_err_max = r.max_error;
+      other_err_sq = r.sum_sq_error;
+      other_iterations = r.iterations;
+      rep.ib_parts.other_bodies = seconds(t_other, clock::now());
+    };
+    if (others && !other_on_block) {
+      const auto t_other = clock::now();
+      copy_markers(s.markers, om0, om1, other_, true);
+      plan_.build(lat.size(), g.periodic, 1.0, s.config.kernel, other_);
+      const auto r = ibm::direct_forcing(g, plan_, other_, fc);
+      copy_markers(other_, 0, om1 - om0, s.markers, false, om0);
+      other_err_max = r.final_error.max;
+      other_err_sq = r.final_error.rms * r.final_error.rms * double(om1 - om0);
+      other_iterations = r.iterations;
       rep.ib_parts.other_bodies = seconds(t_other, clock::now());
     }
+    if (other_on_block && spheres == 0)
+      force_other_block();
+    // The other bodies' error first, then the spheres' in sphere order (a fixed order of sums).
+    auto combine_other = [&] {
+      if (!others)
+        return;
+      err_max = std::max(err_max, other_err_max);
+      err_sq += other_err_sq;
+      iterations = std::max(iterations, other_iterations);
+    };
     // The spheres, each on its own dense block (ibm/block_forcing.hpp). Spheres are grouped into
     // cells at least one support box wide; cells are coloured by the parity of their indices, so two
     // cells of a colour are a cell apart and their spheres' boxes cannot share a node. The order is
@@ -343,6 +358,12 @@ public:
     if (spheres > 0) {
       colour_cells(s);
       sphere_dependencies(s);
+      // The spheres whose support box meets the other bodies' box wait for their forcing.
+      waits_other_.assign(spheres, 0);
+      if (other_on_block)
+        for (std::size_t i = 0; i < spheres; ++i)
+          waits_other_[i] = boxes_meet(s, s.supports.sphere_box[i], s.supports.body_box);
+      std::uint8_t other_done = 0;
       sphere_error_.assign(spheres, {0.0, 0.0});
       sphere_iterations_.assign(spheres, 0);
       done_.assign(spheres, 0);
@@ -355,6 +376,13 @@ public:
       std::atomic<std::size_t> next_cell{0};
 #pragma omp parallel if (parallel)
       {
+        if (other_on_block) {
+#pragma omp single nowait
+          {
+            force_other_block();
+            std::atomic_ref<std::uint8_t>(other_done).store(1, std::memory_order_release);
+          }
+        }
         auto& w = work_[std::size_t(omp_get_thread_num())];
         auto force_sphere = [&](std::size_t i) {
           const auto t0 = clock::now();
@@ -390,6 +418,10 @@ public:
             // induction over the order) and the wait ends; acquire: their scatter's writes to the
             // grid are seen here.
             const auto t_wait = clock::now();
+            if (waits_other_[i])
+              for (int spins = 0;
+                   std::atomic_ref<std::uint8_t>(other_done).load(std::memory_order_acquire) == 0;)
+                cpu_relax(spins);
             for (std::size_t d = dep_begin_[i]; d < dep_begin_[i + 1]; ++d)
               for (int spins = 0;
                    std::atomic_ref<std::uint8_t>(done_[deps_[d]]).load(std::memory_order_acquire) == 0;)
@@ -407,12 +439,15 @@ public:
         rep.ib_parts.sphere_sweeps += w.parts.sphere_sweeps;
         rep.ib_parts.sphere_scatter += w.parts.sphere_scatter;
       }
+      combine_other();
       for (std::size_t i = 0; i < spheres; ++i) { // in sphere order: independent of the threads
         err_max = std::max(err_max, sphere_error_[i][0]);
         err_sq += sphere_error_[i][1];
         iterations = std::max(iterations, sphere_iterations_[i]);
       }
     }
+    if (spheres == 0)
+      combine_other();
     const double nm = double(std::max<std::size_t>(1, s.markers.size()));
     rep.no_slip = {err_max, std::sqrt(err_sq / nm)};
     rep.forcing_iterations = iterations;
@@ -466,6 +501,26 @@ private:
           p0 = p1;
         }
       }
+    return true;
+  }
+
+  // Whether two boxes (lo, hi per axis; unwrapped on periodic axes, where either may also span the
+  // axis) share a node, with the periodic images of the second.
+  static bool boxes_meet(const SystemState& s, const std::array<int, 6>& a, const std::array<int, 6>& b) {
+    const auto n = s.fluid->size();
+    for (std::size_t d = 0; d < 3; ++d) {
+      const int a0 = a[2 * d], a1 = a[2 * d + 1], b0 = b[2 * d], b1 = b[2 * d + 1];
+      bool meet = false;
+      if (!s.box.periodic[d])
+        meet = a0 <= b1 && b0 <= a1;
+      else if (a1 - a0 + 1 >= n[d] || b1 - b0 + 1 >= n[d])
+        meet = true;
+      else
+        for (int k = -2; k <= 2 && !meet; ++k)
+          meet = a0 <= b1 + k * n[d] && b0 + k * n[d] <= a1;
+      if (!meet)
+        return false;
+    }
     return true;
   }
 
@@ -626,7 +681,8 @@ private:
   std::vector<int> sphere_iterations_;
   std::vector<std::size_t> cell_of_, cell_begin_, cell_spheres_, fill_, colour_cells_, cell_markers_, pos_,
       dep_begin_, deps_;
-  std::vector<std::uint8_t> done_; // per sphere: its forcing is done (atomic_ref while forcing)
+  std::vector<std::uint8_t> done_;        // per sphere: its forcing is done (atomic_ref while forcing)
+  std::vector<std::uint8_t> waits_other_; // per sphere: its support meets the other bodies' block
   static_assert(std::atomic_ref<std::uint8_t>::required_alignment == 1);
   std::array<int, 3> m_{1, 1, 1}; // cells per axis (set by colour_cells)
   StageInfo info_{"ib_forcing", "ibm",
