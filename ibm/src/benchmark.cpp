@@ -14,7 +14,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <numeric>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -94,69 +93,38 @@ std::vector<std::vector<std::size_t>> disjoint_groups(const RigidBodies& bodies,
   return groups;
 }
 
-// The runs of a sphere's support inside its box (lo, n): the cells the kernel's cube around some
-// point of the marker sphere reaches, sum_a max(0, |x_a - c_a| - reach)^2 <= radius^2 (the coupled
-// step's support, coupling/src/step/system_state.cpp, whose internal-fluid ball lies inside it for
-// these radii), row by row, split where a row wraps the periodic x axis.
-void support_runs(const std::array<int, 3>& grid, const std::array<int, 3>& lo, const std::array<int, 3>& n,
-                  const std::array<double, 3>& c, double radius, double reach, std::vector<BlockRun>& out) {
-  out.clear();
-  auto wrap = [](int i, int m) { return (i % m + m) % m; };
-  for (int z = 0; z < n[2]; ++z) {
-    const double ez = std::max(0.0, std::fabs(lo[2] + z - c[2]) - reach);
-    for (int y = 0; y < n[1]; ++y) {
-      const double ey = std::max(0.0, std::fabs(lo[1] + y - c[1]) - reach);
-      const double q = radius * radius - ey * ey - ez * ez;
-      if (q < 0.0)
-        continue;
-      const double h = std::sqrt(q) + reach;
-      const int x0 = std::max(lo[0], int(std::ceil(c[0] - h))),
-                x1 = std::min(lo[0] + n[0] - 1, int(std::floor(c[0] + h)));
-      const std::size_t row = (std::size_t(wrap(lo[2] + z, grid[2])) * std::size_t(grid[1]) +
-                               std::size_t(wrap(lo[1] + y, grid[1]))) *
-                              std::size_t(grid[0]);
-      const std::uint32_t block_row = std::uint32_t((z * n[1] + y) * n[0]);
-      for (int x = x0; x <= x1;) {
-        const int gx = wrap(x, grid[0]);
-        const int len = std::min(x1 - x + 1, grid[0] - gx); // up to the face
-        out.push_back({row + std::size_t(gx), block_row + std::uint32_t(x - lo[0]), std::uint32_t(len)});
-        x += len;
-      }
-    }
-  }
-}
-
 // Thread time (summed over the threads) of each part of one pass of the spheres' forcing as the
 // coupled step runs it (coupling/src/step/stages.cpp, ibm/block_forcing.hpp): per sphere its markers
 // posed, its support box (the marker sphere, the kernel's half width and a node) gathered into a
 // dense block, the sweeps on the block, the block scattered back; the spheres of a group in
 // parallel, each thread with its own block and scratch; and the pass's wall time.
 struct BlockPass {
-  double pose = 0, gather = 0, forcing = 0, scatter = 0, wall = 0, nodes = 0; // nodes: support cells
+  double pose = 0, gather = 0, forcing = 0, scatter = 0, wall = 0;
 };
 struct BlockWork {
   GridBlock block;
   BlockForcingScratch scratch;
 };
 
-// Each sphere's support box (lo, n) and runs, found once (the coupled step finds them while it plans
-// the supports, outside its IB stage).
+// Each sphere's support box and runs, found once (the coupled step finds them while it plans the
+// supports, outside its IB stage): the coupled step's support (support_box, support_runs) for the
+// marker sphere, whose internal-fluid ball lies inside it for these radii.
 struct Support {
-  std::array<int, 3> lo{}, n{};
+  std::array<int, 6> box{};
   std::vector<BlockRun> runs;
 };
 
-std::vector<Support> sphere_supports(const std::array<int, 3>& grid, const RigidBodies& bodies, double radius,
-                                     double reach, double half_box) {
+std::vector<Support> sphere_supports(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                                     const RigidBodies& bodies, double radius, Kernel kernel) {
+  const double reach = kernel_half_width(kernel);
   std::vector<Support> out(bodies.size());
   for (std::size_t b = 0; b < bodies.size(); ++b) {
-    Support& sp = out[b];
-    for (int d = 0; d < 3; ++d) {
-      sp.lo[std::size_t(d)] = int(std::floor(bodies.centre[d][b] - half_box));
-      sp.n[std::size_t(d)] = int(std::ceil(bodies.centre[d][b] + half_box)) - sp.lo[std::size_t(d)] + 1;
-    }
-    support_runs(grid, sp.lo, sp.n, {bodies.centre[0][b], bodies.centre[1][b], bodies.centre[2][b]}, radius,
-                 reach, sp.runs);
+    SupportShape shape;
+    shape.centre = {bodies.centre[0][b], bodies.centre[1][b], bodies.centre[2][b]};
+    shape.surface_radius = radius;
+    shape.reach = reach;
+    out[b].box = support_box(n, periodic, shape.centre, radius + reach + 1.0);
+    support_runs(n, periodic, out[b].box, shape, out[b].runs);
   }
   return out;
 }
@@ -168,9 +136,9 @@ BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, MarkerS
                      std::vector<BlockWork>& work) {
   using clock = std::chrono::steady_clock;
   auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
-  double pose = 0, gather = 0, forcing = 0, scatter = 0, nodes = 0;
+  double pose = 0, gather = 0, forcing = 0, scatter = 0;
   const auto start = clock::now();
-#pragma omp parallel reduction(+ : pose, gather, forcing, scatter, nodes)
+#pragma omp parallel reduction(+ : pose, gather, forcing, scatter)
   {
     BlockWork& w = work[std::size_t(omp_get_thread_num())];
     for (const auto& group : groups) {
@@ -184,7 +152,7 @@ BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, MarkerS
         pose_markers(bodies, m, b, b + 1);
         pose += since(t);
         t = clock::now();
-        w.block.reshape(sp.lo, sp.n);
+        w.block.reshape(sp.box);
         w.block.gather(g, sp.runs.data(), sp.runs.size());
         gather += since(t);
         t = clock::now();
@@ -193,12 +161,10 @@ BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, MarkerS
         t = clock::now();
         w.block.scatter(g, sp.runs.data(), sp.runs.size());
         scatter += since(t);
-        nodes += double(std::accumulate(sp.runs.begin(), sp.runs.end(), std::size_t(0),
-                                        [](std::size_t a, const BlockRun& r) { return a + r.count; }));
       }
     }
   }
-  return {pose, gather, forcing, scatter, since(start), nodes};
+  return {pose, gather, forcing, scatter, since(start)};
 }
 
 template <class Real>
@@ -234,7 +200,11 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
   // forcing is base_case_iterations sweeps and the interpolation of the error left.
   const double half_box = cfg.radius + kernel_half_width(cfg.kernel) + 1.0;
   const auto groups = disjoint_groups(bodies, half_box, cfg.n);
-  const auto supports = sphere_supports(g.n, bodies, cfg.radius, kernel_half_width(cfg.kernel), half_box);
+  const auto supports = sphere_supports(g.n, g.periodic, bodies, cfg.radius, cfg.kernel);
+  double support_nodes = 0.0; // the support cells of all spheres
+  for (const Support& sp : supports)
+    for (const BlockRun& r : sp.runs)
+      support_nodes += r.count;
   std::vector<BlockWork> work(static_cast<std::size_t>(omp_get_max_threads()));
   auto best_pass = [&](int iterations, bool final_error) {
     ForcingConfig bc;
@@ -242,12 +212,11 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
     bc.max_iterations = iterations;
     bc.measure_final_error = final_error;
     const double inf = std::numeric_limits<double>::infinity();
-    BlockPass best{inf, inf, inf, inf, inf, 0.0};
+    BlockPass best{inf, inf, inf, inf, inf};
     for (int r = 0; r < repeats; ++r) { // the best of the repeats, part by part
       const BlockPass p = block_pass(g, bodies, m, cfg.kernel, supports, groups, bc, work);
-      best = {std::min(best.pose, p.pose),       std::min(best.gather, p.gather),
-              std::min(best.forcing, p.forcing), std::min(best.scatter, p.scatter),
-              std::min(best.wall, p.wall),       p.nodes};
+      best = {std::min(best.pose, p.pose), std::min(best.gather, p.gather), std::min(best.forcing, p.forcing),
+              std::min(best.scatter, p.scatter), std::min(best.wall, p.wall)};
     }
     return best;
   };
@@ -255,7 +224,6 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
   const double t_interp_block = best_pass(0, true).forcing;
   const double t_spread_block = best_pass(1, false).forcing;
   const BlockPass full = best_pass(cfg.base_case_iterations, true);
-  const double support_nodes = full.nodes;
   const double per_sphere = static_cast<double>(bodies.templates[0].size());
   const double base = cfg.base_case_spheres * per_sphere;
   const double sphere_rate = markers / full.wall;

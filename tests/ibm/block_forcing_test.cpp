@@ -23,24 +23,11 @@ struct Setup {
 };
 
 // The support box of a sphere: the sphere, the kernel's half width and one node (as the coupling
-// marks it), clamped to walls, the whole axis where it would wrap onto itself.
+// marks it), clamped to walls, the whole axis where it would wrap onto itself (support_box).
 void support_block(const std::array<int, 3>& n, const std::array<bool, 3>& periodic, const Vec3& centre,
                    double radius, Kernel k, GridBlock& block) {
-  const double reach = kernel_half_width(k) + 1.0;
-  std::array<int, 3> lo{}, len{};
-  for (int a = 0; a < 3; ++a) {
-    int l = int(std::floor(centre[a] - radius - reach)), h = int(std::ceil(centre[a] + radius + reach));
-    if (!periodic[a]) {
-      l = std::max(l, 0);
-      h = std::min(h, n[a] - 1);
-    } else if (h - l + 1 >= n[a]) { // as the coupling's support_box
-      l = 0;
-      h = n[a] - 1;
-    }
-    lo[a] = l;
-    len[a] = h - l + 1;
-  }
-  block.reshape(lo, len);
+  block.reshape(
+      support_box(n, periodic, {centre[0], centre[1], centre[2]}, radius + kernel_half_width(k) + 1.0));
 }
 
 void compare(const Setup& su, Kernel k, double response = 1.0) {

@@ -46,15 +46,8 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
   for (int done = 0; done < steps;) {
     const int n = std::min(block, steps - done);
     const auto t0 = clock::now();
-    for (int k = 0; k < n; ++k) {
-      const StepReport::IbParts& p = timed.advance(state).ib_parts;
-      ib.other_bodies += p.other_bodies;
-      ib.sphere_wait += p.sphere_wait;
-      ib.sphere_gather += p.sphere_gather;
-      ib.sphere_pose += p.sphere_pose;
-      ib.sphere_sweeps += p.sphere_sweeps;
-      ib.sphere_scatter += p.sphere_scatter;
-    }
+    for (int k = 0; k < n; ++k)
+      ib += timed.advance(state).ib_parts;
     const auto t1 = clock::now();
     for (int k = 0; k < n; ++k)
       state.fluid->step();

@@ -314,8 +314,7 @@ public:
     // (its box 147 x 147 x 166 nodes, 115 MB, for 101 620 cells).
     auto force_other_block = [&] {
       const auto t_other = clock::now();
-      const auto& bx = s.supports.body_box;
-      other_block_.reshape({bx[0], bx[2], bx[4]}, {bx[1] - bx[0] + 1, bx[3] - bx[2] + 1, bx[5] - bx[4] + 1});
+      other_block_.reshape(s.supports.body_box);
       other_block_.gather(g, other_runs_.data(), other_runs_.size());
       const auto r = ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, other_block_,
                                                s.markers, om0, om1, fc, other_scratch_);
@@ -386,8 +385,7 @@ public:
         auto& w = work_[std::size_t(omp_get_thread_num())];
         auto force_sphere = [&](std::size_t i) {
           const auto t0 = clock::now();
-          const auto& bx = s.supports.sphere_box[i];
-          w.block.reshape({bx[0], bx[2], bx[4]}, {bx[1] - bx[0] + 1, bx[3] - bx[2] + 1, bx[5] - bx[4] + 1});
+          w.block.reshape(s.supports.sphere_box[i]);
           const ibm::BlockRun* runs = s.supports.runs.data() + s.supports.run_begin[i];
           const std::size_t n_runs = s.supports.run_begin[i + 1] - s.supports.run_begin[i];
           w.block.gather(g, runs, n_runs);
@@ -432,13 +430,8 @@ public:
           }
         }
       }
-      for (const auto& w : work_) {
-        rep.ib_parts.sphere_wait += w.parts.sphere_wait;
-        rep.ib_parts.sphere_gather += w.parts.sphere_gather;
-        rep.ib_parts.sphere_pose += w.parts.sphere_pose;
-        rep.ib_parts.sphere_sweeps += w.parts.sphere_sweeps;
-        rep.ib_parts.sphere_scatter += w.parts.sphere_scatter;
-      }
+      for (const auto& w : work_)
+        rep.ib_parts += w.parts;
       combine_other();
       for (std::size_t i = 0; i < spheres; ++i) { // in sphere order: independent of the threads
         err_max = std::max(err_max, sphere_error_[i][0]);

@@ -67,6 +67,8 @@ struct GridBlock {
   // Sets lo and n and sizes the array to at least 4 size() (never shrinks it: no allocation and no
   // clearing once large enough; a growth leaves a quarter more room).
   void reshape(const std::array<int, 3>& lo_, const std::array<int, 3>& n_);
+  // The same for a box given as lo, hi per axis (support_box's form).
+  void reshape(const std::array<int, 6>& box);
   // gather copies the grid's velocity in the box into the block (wrapping periodic axes); scatter
   // adds (u_block - u_grid)/response to the grid's force and then copies the block's velocity into
   // the grid: after a block_direct_forcing between them (which sets `response`), with the grid's
@@ -83,6 +85,29 @@ struct GridBlock {
   template <class Real>
   void scatter(const GridView<Real>& g, const BlockRun* runs, std::size_t n_runs) const;
 };
+
+// A sphere's support (the coupling's IbSupportCells) around `centre`: the nodes within
+// `ball_radius` of it, and, for a surface_radius > 0, the nodes x whose cube [x - reach, x + reach]^3 reaches within
+// surface_radius of it (the sum of that ball and the cube: every node within `reach` per axis of a
+// point of the ball, the markers' sphere included). Per row both are chords about the centre, so
+// their union is the longer.
+struct SupportShape {
+  std::array<double, 3> centre{0.0, 0.0, 0.0};
+  double ball_radius = 0.0;
+  double surface_radius = 0.0;
+  double reach = 0.0;
+};
+
+// The support box of a sphere at `centre`: [floor(c - r), ceil(c + r)] per axis, clamped to the
+// lattice on a wall axis, and the whole axis [0, n) on a periodic axis it would cover at least
+// once (support_runs and the block forcing take such a box as starting at 0).
+std::array<int, 6> support_box(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                               const std::array<double, 3>& centre, double r);
+
+// Appends the row runs of `shape` inside `box` to `out` (the coupling's IbSupports), in z, y, x
+// order; distances by the minimum image along a periodic axis the box spans whole.
+void support_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                  const std::array<int, 6>& box, const SupportShape& shape, std::vector<BlockRun>& out);
 
 struct BlockForcingResult {
   int iterations = 0;      // sweeps done

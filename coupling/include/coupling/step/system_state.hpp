@@ -160,28 +160,11 @@ struct IbSupports : IbSupportCells {
   std::vector<std::size_t> thread_counts;
 };
 
-// A sphere's support (IbSupportCells) around `centre`: the nodes within `ball_radius` of it, and,
-// for a surface_radius > 0, the nodes x whose cube [x - reach, x + reach]^3 reaches within
-// surface_radius of it (the sum of that ball and the cube: every node within `reach` per axis of a
-// point of the ball, the markers' sphere included). Per row both are chords about the centre, so
-// their union is the longer.
-struct SupportShape {
-  std::array<double, 3> centre{0.0, 0.0, 0.0};
-  double ball_radius = 0.0;
-  double surface_radius = 0.0;
-  double reach = 0.0;
-};
-
-// The support box of a sphere at `centre`: [floor(c - r), ceil(c + r)] per axis, clamped to the
-// lattice on a wall axis, and the whole axis [0, n) on a periodic axis it would cover at least
-// once (support_runs and the block forcing take such a box as starting at 0).
-std::array<int, 6> support_box(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
-                               const std::array<double, 3>& centre, double r);
-
-// Appends the row runs of `shape` inside `box` to `out` (see IbSupports), in z, y, x order;
-// distances by the minimum image along a periodic axis the box spans whole.
-void support_runs(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
-                  const std::array<int, 6>& box, const SupportShape& shape, std::vector<ibm::BlockRun>& out);
+// A sphere's support shape, its box and its row runs: ibm::SupportShape, ibm::support_box and
+// ibm::support_runs (ibm/block_forcing.hpp; the runs in z, y, x order, see IbSupports).
+using ibm::support_box;
+using ibm::support_runs;
+using ibm::SupportShape;
 
 // A body spheres can touch, with the per-sphere contact state of the paper's rule.
 struct ContactBody {

@@ -41,6 +41,15 @@ struct StepReport {
   struct IbParts {
     double other_bodies = 0, sphere_wait = 0, sphere_gather = 0, sphere_pose = 0, sphere_sweeps = 0,
            sphere_scatter = 0;
+    IbParts& operator+=(const IbParts& o) {
+      other_bodies += o.other_bodies;
+      sphere_wait += o.sphere_wait;
+      sphere_gather += o.sphere_gather;
+      sphere_pose += o.sphere_pose;
+      sphere_sweeps += o.sphere_sweeps;
+      sphere_scatter += o.sphere_scatter;
+      return *this;
+    }
   } ib_parts;
 };
 
