@@ -351,6 +351,34 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
                                                         RowRest::width, gx, gy, gz, gu, gv, gw, params);
         });
   };
+  // The local step (even time) of cells [c0, c0 + count): a cell reads slot i and writes slot
+  // opposite(i) of its own index in each array, with no wall terms, so any run of consecutive cells
+  // (a row, a plane) is one segment: from its first cell on a 64-byte boundary (where every array's
+  // vectors are aligned), the cells before it and the tail packed into vectors of their own
+  // (row_lanes.hpp). A run whose start is off the boundary ran 8-19 % slower in the loop (float
+  // rows of 152 cells start off it every other row, double rows of 150 most rows); a cell computes
+  // the same bits wherever it lies in its vector.
+  std::ptrdiff_t local_read[Q], local_write[Q];
+  for (int i = 0; i < Q; ++i) {
+    local_read[i] = std::ptrdiff_t(i * stride_);
+    local_write[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
+  }
+  auto local_cells = [&](std::ptrdiff_t c0, std::ptrdiff_t count) {
+    const Real* cfx = Force ? fx + c0 : nullptr;
+    const Real* cfy = Force ? fy + c0 : nullptr;
+    const Real* cfz = Force ? fz + c0 : nullptr;
+    Real* cux = StoreU ? ux + c0 : nullptr;
+    Real* cuy = StoreU ? uy + c0 : nullptr;
+    Real* cuz = StoreU ? uz + c0 : nullptr;
+    RowRest rest;
+    constexpr std::ptrdiff_t w = RowRest::width;
+    const std::ptrdiff_t xa = std::min<std::ptrdiff_t>(count, (w - c0 % w) % w);
+    if (xa > 0)
+      rest.add(local_read, no_terms, local_write, no_terms, false, 0, int(xa));
+    collide_segment<Real, Op, Force, StoreU>(f + c0, local_read, no_terms, local_write, no_terms, xa, count,
+                                             cfx, cfy, cfz, cux, cuy, cuz, params, prefetch, &rest);
+    run_rest(rest, c0, cfx, cfy, cfz, cux, cuy, cuz);
+  };
   auto row_step = [&](int y, int z) {
     const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
     const Real* rfx = Force ? fx + row : nullptr;
@@ -362,25 +390,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     std::ptrdiff_t so[Q], wo[Q];
     Real sa[Q], wa[Q];
     if (even) {
-      // Local step: read slot i, write slot opposite(i) of the same cell.
-      for (int i = 0; i < Q; ++i) {
-        so[i] = std::ptrdiff_t(i * stride_);
-        wo[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
-        sa[i] = wa[i] = Real(0);
-      }
-      // From the row's first cell on a 64-byte boundary (where every array's vectors are aligned:
-      // the local step reads and writes each cell's own index), the cells before it and the tail
-      // packed into vectors of their own (row_lanes.hpp). Rows whose length is not a multiple of
-      // a vector start off the boundary every other row or more (float rows of 152 cells, double
-      // rows of 150): their local step ran 8-19 % slower in the row loop.
-      RowRest rest;
-      constexpr std::ptrdiff_t w = RowRest::width;
-      const std::ptrdiff_t xa = std::min<std::ptrdiff_t>(nx, (w - row % w) % w);
-      if (xa > 0)
-        rest.add(so, sa, wo, wa, false, 0, int(xa));
-      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, xa, nx, rfx, rfy, rfz, rux, ruy, ruz,
-                                               params, prefetch, &rest);
-      run_rest(rest, row, rfx, rfy, rfz, rux, ruy, ruz);
+      local_cells(row, nx);
       return;
     }
     // Neighbour step: the first and last cell of a row may wrap or hit a wall along x, the
@@ -428,10 +438,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   const Real reset_force[3] = {sample ? Real(sample->force[0]) : Real(0),
                                sample ? Real(sample->force[1]) : Real(0),
                                sample ? Real(sample->force[2]) : Real(0)};
-  auto step_row = [&](int y, int z) {
-    row_step(y, z);
-    if (!reset)
-      return;
+  auto reset_row = [&](int y, int z) {
     const std::size_t row = geo.index(0, y, z);
     std::uint8_t* m = reset + row;
     for (std::size_t x = 0; x < std::size_t(nx); x += 8) {
@@ -450,16 +457,35 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
         }
     }
   };
+  auto step_row = [&](int y, int z) {
+    row_step(y, z);
+    if (reset)
+      reset_row(y, z);
+  };
+  // The local step (even time) of a whole plane as one segment (local_cells): rows whose length is
+  // not a multiple of a vector leave no cells over in each row.
+  auto local_plane = [&](int z) {
+    local_cells(std::ptrdiff_t(geo.index(0, 0, z)), std::ptrdiff_t(nx) * ny);
+    if (reset)
+      for (int y = 0; y < ny; ++y)
+        reset_row(y, z);
+  };
   // Small lattices run on one thread: the region's start and barrier cost more than the work.
   const bool parallel = n_ > 32768;
   const int threads = parallel ? omp_get_max_threads() : 1;
   // Sampling in the step needs blocks of planes a few planes thick; otherwise sample afterwards.
   const bool fused = sample && nz >= 4 * threads;
   if (!fused) {
+    if (even && (!parallel || nz >= 2 * threads)) {
+#pragma omp parallel for schedule(static) if (parallel)
+      for (int z = 0; z < nz; ++z)
+        local_plane(z);
+    } else {
 #pragma omp parallel for collapse(2) schedule(static) if (parallel)
-    for (int z = 0; z < nz; ++z)
-      for (int y = 0; y < ny; ++y)
-        step_row(y, z);
+      for (int z = 0; z < nz; ++z)
+        for (int y = 0; y < ny; ++y)
+          step_row(y, z);
+    }
     if (sample)
       sample_all(!even, sample->mask, sample->bits, sample->force_weight, &sample->force, nullptr,
                  velocity_[0].data(), velocity_[1].data(), velocity_[2].data());
@@ -509,8 +535,11 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
               z1 = T == threads ? block[std::size_t(t) + 1] : int(std::int64_t(nz) * (t + 1) / T);
     for (int z = z0; z < z1; ++z) {
       const double t0 = omp_get_wtime();
-      for (int y = 0; y < ny; ++y)
-        step_row(y, z);
+      if (even)
+        local_plane(z);
+      else
+        for (int y = 0; y < ny; ++y)
+          step_row(y, z);
       if (z - 1 > z0)
         sample_plane(z - 1);
       took[std::size_t(z)] = omp_get_wtime() - t0;

@@ -7,9 +7,10 @@
 // link pattern, and the tail of its interior, (nx - 2) mod W cells. In the row loops they run in
 // scalar code (the face cells one by one, each with its loop's set-up), several times the cost of a
 // cell in a vector: a row of 152 cells in double has 144 cells in vectors and 8 in scalar code. At
-// even time (the local step) the row's vectors start at its first cell on a 64-byte boundary, which
-// leaves the cells before it and a tail. RowLanes collects them while the row's segments run
-// (groups of consecutive cells sharing a link pattern) and computes them afterwards, packed into
+// even time (the local step) a whole plane is one segment (its cells touch only their own index),
+// its vectors from its first cell on a 64-byte boundary, which leaves the cells before it and a
+// tail (a row of the fallback for lattices of few planes likewise). RowLanes collects them while the row's
+// segments run (groups of consecutive cells sharing a link pattern) and computes them afterwards, packed into
 // the lanes of whole vectors: per population a masked load for each group (its lanes only, the
 // others at rest: w_i, no force) into a local block of W cells, the row loop's own collision code
 // over the block, and a masked store per group. A cell computes the same bits in any lane of any

@@ -3,6 +3,7 @@
 #include "lbm/lattice.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <vector>
 
 using namespace lbmix::lbm;
@@ -79,9 +80,11 @@ struct Reference {
   }
 };
 
-void compare_with_reference(LatticeConfig cfg, int steps) {
+// `tolerance` bounds |lattice - reference| per population (O(0.05) values).
+template <class Real = double>
+void compare_with_reference(LatticeConfig cfg, int steps, double tolerance = 1e-14) {
   cfg.with_force = true;
-  Lattice<double> lat(cfg);
+  Lattice<Real> lat(cfg);
   Reference ref{cfg, {}, {}, {}, {}};
   ref.f.resize(ref.n() * Q);
   ref.fx.resize(ref.n());
@@ -94,24 +97,31 @@ void compare_with_reference(LatticeConfig cfg, int steps) {
     return double((s >> 8) & 0xffff) / 65536.0 - 0.5;
   };
   for (std::size_t c = 0; c < ref.n(); ++c) {
-    ref.fx[c] = lat.force(0)[c] = 1e-3 * rnd();
-    ref.fy[c] = lat.force(1)[c] = 1e-3 * rnd();
-    ref.fz[c] = lat.force(2)[c] = 1e-3 * rnd();
-    double g[Q];
-    for (int i = 0; i < Q; ++i)
-      g[i] = ref.f[c * Q + i] = d3q19::w[i] * (1.0 + 0.1 * rnd());
+    // The reference starts from the values the lattice holds (in its precision).
+    for (int a = 0; a < 3; ++a)
+      lat.force(a)[c] = Real(1e-3 * rnd());
+    ref.fx[c] = double(lat.force(0)[c]);
+    ref.fy[c] = double(lat.force(1)[c]);
+    ref.fz[c] = double(lat.force(2)[c]);
+    Real g[Q];
+    for (int i = 0; i < Q; ++i) {
+      g[i] = Real(d3q19::w[i] * (1.0 + 0.1 * rnd()));
+      ref.f[c * Q + i] = double(g[i]);
+    }
     lat.set_populations(c, g);
   }
   for (int t = 0; t < steps; ++t) {
     lat.step();
     ref.step();
     for (std::size_t c = 0; c < ref.n(); ++c) {
-      double g[Q];
+      Real g[Q];
       lat.populations(c, g);
       for (int i = 0; i < Q; ++i)
         // Populations are O(0.05); a few steps of the same arithmetic in another order differ by
-        // ~1e-17 per operation, so 1e-14 is round-off, far below any indexing or boundary error.
-        ASSERT_NEAR(g[i], ref.f[c * Q + i], 1e-14) << "step " << t + 1 << " cell " << c << " direction " << i;
+        // ~1e-17 per operation in double, so 1e-14 is round-off, far below any indexing or boundary
+        // error (which moves a population by ~1e-3: the initial state's spread).
+        ASSERT_NEAR(double(g[i]), ref.f[c * Q + i], tolerance)
+            << "step " << t + 1 << " cell " << c << " direction " << i;
     }
   }
 }
@@ -158,6 +168,23 @@ TEST(AaPattern, LongRowsWithTailsAndMovingXWallsMatchTwoArrayUpdate) {
   compare_with_reference(cfg, 5);
   auto periodic = small({12, 3, 4});
   compare_with_reference(periodic, 4);
+}
+
+// Above the lattice's threshold for threads (32 768 cells), on two threads, with rows of 19 cells
+// (no whole number of vectors in either precision): the local step takes each plane as one
+// segment (a plane of 19 x 41 cells starts off a 64-byte boundary on most planes: the cells before
+// the first boundary and the plane's tail packed), the neighbour step row by row. Float against
+// the double reference: float round-off over 4 steps is ~1e-7 on populations of 0.05, 1e-6 is
+// still a thousand times below an indexing error.
+TEST(AaPattern, ThreadedPlanesWithRowsOffTheVectorMatchTwoArrayUpdate) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(2);
+  auto cfg = small({19, 41, 43});
+  cfg.boundaries.faces[YMinus].type = cfg.boundaries.faces[YPlus].type = FaceType::Wall;
+  cfg.boundaries.faces[YPlus].velocity = {0.03, 0.0, -0.01};
+  compare_with_reference<double>(cfg, 4);
+  compare_with_reference<float>(cfg, 4, 1e-6);
+  omp_set_num_threads(saved);
 }
 
 TEST(AaPattern, NarrowBoxesOfOneAndTwoCells) {
