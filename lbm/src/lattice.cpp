@@ -124,17 +124,22 @@ inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&s
                           Real* uy, Real* uz, const detail::CollisionParams<Real>& p);
 
 // One row segment [x0, x1) of cells that share the same link pattern: population i of cell x is
-// read from f[so[i] + x] + sa[i] and written to f[wo[i] + x] (plus wa[i]). In-place safe: the
+// read from f[so[i] + x] + sa[i] and written to f[wo[i] + x] (plus wa[i]); `shift`: whether any
+// sa[i] or wa[i] is not 0 (most links carry no wall term: all but those of a moving wall; those
+// segments skip the 38 additions of zeros per cell, the same values: populations are never -0;
+// decided once per link pattern, a scan of the terms per segment cost a few per cent of the
+// neighbour step). In-place safe: the
 // set of locations a cell reads is exactly the set it writes, and no two cells share one. With
 // `rest`, the cells past the segment's last whole vector of cells from x0 are left to it
 // (row_lanes.hpp; none where it packs nothing). Inlined into the row step always (GCC's choice varied with
 // the code around it, and the float step ran a few per cent slower with a call).
 template <class Real, class Op, bool Force, bool StoreU>
-LBMIX_KERNEL_INLINE void
-collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q], const std::ptrdiff_t (&wo)[Q],
-                const Real (&wa)[Q], std::ptrdiff_t x0, std::ptrdiff_t x1, const Real* fx, const Real* fy,
-                const Real* fz, Real* ux, Real* uy, Real* uz, const detail::CollisionParams<Real>& p,
-                std::ptrdiff_t prefetch, detail::RowLanes<Real>* rest = nullptr) {
+LBMIX_KERNEL_INLINE void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
+                                         const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], bool shift,
+                                         std::ptrdiff_t x0, std::ptrdiff_t x1, const Real* fx, const Real* fy,
+                                         const Real* fz, Real* ux, Real* uy, Real* uz,
+                                         const detail::CollisionParams<Real>& p, std::ptrdiff_t prefetch,
+                                         detail::RowLanes<Real>* rest = nullptr) {
   // Four cache lines of cells at a time; before each, the lines `prefetch` elements ahead in the 19
   // population streams (with intent to write: a step writes back the lines it reads, slot i of
   // the cells it reads slot opposite(i) of) and the force streams.
@@ -144,11 +149,6 @@ collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q], con
                                          std::uintptr_t(k) * sizeof(Real)); // no pointer past the array
   };
   const bool fetch = prefetch > 0 && x1 - x0 > line; // not for the single face cells of a row
-  // Most links carry no wall term (all but those of a moving wall): those segments skip the 38
-  // additions of zeros per cell (the same values: populations are never -0).
-  bool shift = false;
-  for (int i = 0; i < Q; ++i)
-    shift = shift || sa[i] != Real(0) || wa[i] != Real(0);
   if (rest) {
     constexpr std::ptrdiff_t lanes = detail::RowLanes<Real>::width;
     const std::ptrdiff_t whole = x0 + (x1 - x0) / lanes * lanes;
@@ -242,6 +242,7 @@ Lattice<Real>::Lattice(const LatticeConfig& cfg) : cfg_(cfg) {
         l.read_add[i] = Real(r.add);
         l.write[i] = w.offset - at;
         l.write_add[i] = Real(w.add);
+        l.shift = l.shift || r.add != 0.0 || w.add != 0.0;
       }
     }
   }
@@ -375,8 +376,8 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     const std::ptrdiff_t xa = std::min<std::ptrdiff_t>(count, (w - c0 % w) % w);
     if (xa > 0)
       rest.add(local_read, no_terms, local_write, no_terms, false, 0, int(xa));
-    collide_segment<Real, Op, Force, StoreU>(f + c0, local_read, no_terms, local_write, no_terms, xa, count,
-                                             cfx, cfy, cfz, cux, cuy, cuz, params, prefetch, &rest);
+    collide_segment<Real, Op, Force, StoreU>(f + c0, local_read, no_terms, local_write, no_terms, false, xa,
+                                             count, cfx, cfy, cfz, cux, cuy, cuz, params, prefetch, &rest);
     run_rest(rest, c0, cfx, cfy, cfz, cux, cuy, cuz);
   };
   auto row_step = [&](int y, int z) {
@@ -405,22 +406,24 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
       RowRest rest;
       for (int k = 0; k < 3; ++k)
         collide_segment<Real, Op, Force, StoreU>(f + row, t[k].read, t[k].read_add, t[k].write,
-                                                 t[k].write_add, x0[k], x1[k], rfx, rfy, rfz, rux, ruy, ruz,
-                                                 params, prefetch, &rest);
+                                                 t[k].write_add, t[k].shift, x0[k], x1[k], rfx, rfy, rfz, rux,
+                                                 ruy, ruz, params, prefetch, &rest);
       run_rest(rest, row, rfx, rfy, rfz, rux, ruy, ruz);
       return;
     }
     auto segment = [&](int x0, int x1) {
       const int p[3] = {x0, y, z};
+      bool shift = false;
       for (int i = 0; i < Q; ++i) {
         const Link r = geo.read(p, i), w = geo.write(p, i);
         so[i] = r.offset - row - x0;
         wo[i] = w.offset - row - x0;
         sa[i] = Real(r.add);
         wa[i] = Real(w.add);
+        shift = shift || r.add != 0.0 || w.add != 0.0;
       }
-      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, x0, x1, rfx, rfy, rfz, rux, ruy, ruz,
-                                               params, prefetch);
+      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, shift, x0, x1, rfx, rfy, rfz, rux,
+                                               ruy, ruz, params, prefetch);
     };
     if (nx <= 2) {
       for (int x = 0; x < nx; ++x)

@@ -100,13 +100,96 @@ struct RowLanes {
       int g1 = g0, lanes = 0;
       while (g1 < n && lanes + group[g1].count <= width)
         lanes += group[g1++].count;
-      collide<Force, StoreU>(g0, g1, f, fx, fy, fz, ux, uy, uz, kernel);
+      bool plain = true; // no wall terms
+      for (int k = g0; k < g1; ++k)
+        plain = plain && !group[k].shift;
+      if (plain && g1 - g0 == 3)
+        collide_plain<3, Force, StoreU>(g0, f, fx, fy, fz, ux, uy, uz, kernel);
+      else if (plain && g1 - g0 == 2)
+        collide_plain<2, Force, StoreU>(g0, f, fx, fy, fz, ux, uy, uz, kernel);
+      else if (plain && g1 - g0 == 1)
+        collide_plain<1, Force, StoreU>(g0, f, fx, fy, fz, ux, uy, uz, kernel);
+      else
+        collide<Force, StoreU>(g0, g1, f, fx, fy, fz, ux, uy, uz, kernel);
       g0 = g1;
     }
     n = 0;
   }
 
 private:
+  // Element e of array q relative to lane 0, as an address computed in integers (lane 0 may lie
+  // outside the array, only the masked lanes are accessed: no out-of-bounds pointer arithmetic).
+  template <class P>
+  static P* at(P* q, std::ptrdiff_t e) {
+    return reinterpret_cast<P*>(reinterpret_cast<std::uintptr_t>(q) + std::uintptr_t(e) * sizeof(Real));
+  }
+
+  // N groups without wall terms (a row's usual case: its two face cells and its tail at odd time,
+  // a head and a tail at even time): the loops over populations and groups unrolled, each group's
+  // mask, lane 0 and links held in registers (the general loop below reloaded them for each of
+  // the 19 populations and tested each group's wall terms: its scalar work cost as much as three
+  // whole vectors of cells). The same accesses and the same kernel: the same bits.
+  template <int N, bool Force, bool StoreU, class Kernel>
+  void collide_plain(int g0, Real* f, const Real* fx, const Real* fy, const Real* fz, Real* ux, Real* uy,
+                     Real* uz, Kernel& kernel) {
+    using M = LaneMemory<Real>;
+    using V = typename M::V;
+    typename M::Mask mask[N];
+    std::ptrdiff_t base[N];
+    const std::ptrdiff_t* so[N];
+    const std::ptrdiff_t* wo[N];
+    int lane = 0;
+#pragma GCC unroll 3
+    for (int k = 0; k < N; ++k) {
+      const Group& G = group[g0 + k];
+      mask[k] = typename M::Mask(((1u << G.count) - 1u) << lane);
+      base[k] = G.x - lane;
+      so[k] = G.so;
+      wo[k] = G.wo;
+      lane += G.count;
+    }
+    alignas(64) Real g[Q * width];
+    alignas(64) Real bf[3 * width];
+    alignas(64) Real bu[3 * width];
+#pragma GCC unroll 19
+    for (int i = 0; i < Q; ++i) {
+      V v = Real(d3q19::w[i]) - V{}; // lanes at rest
+#pragma GCC unroll 3
+      for (int k = 0; k < N; ++k)
+        v = M::load(v, mask[k], at(f, so[k][i] + base[k]));
+      __builtin_memcpy(g + i * width, &v, sizeof v);
+    }
+    if constexpr (Force) {
+      const Real* src[3] = {fx, fy, fz};
+      for (int a = 0; a < 3; ++a) {
+        V v = V{};
+#pragma GCC unroll 3
+        for (int k = 0; k < N; ++k)
+          v = M::load(v, mask[k], at(src[a], base[k]));
+        __builtin_memcpy(bf + a * width, &v, sizeof v);
+      }
+    }
+    kernel(g, bf, bf + width, bf + 2 * width, bu, bu + width, bu + 2 * width);
+#pragma GCC unroll 19
+    for (int i = 0; i < Q; ++i) {
+      V v;
+      __builtin_memcpy(&v, g + i * width, sizeof v);
+#pragma GCC unroll 3
+      for (int k = 0; k < N; ++k)
+        M::store(at(f, wo[k][i] + base[k]), mask[k], v);
+    }
+    if constexpr (StoreU) {
+      Real* dst[3] = {ux, uy, uz};
+      for (int a = 0; a < 3; ++a) {
+        V v;
+        __builtin_memcpy(&v, bu + a * width, sizeof v);
+#pragma GCC unroll 3
+        for (int k = 0; k < N; ++k)
+          M::store(at(dst[a], base[k]), mask[k], v);
+      }
+    }
+  }
+
   template <bool Force, bool StoreU, class Kernel>
   void collide(int g0, int g1, Real* f, const Real* fx, const Real* fy, const Real* fz, Real* ux, Real* uy,
                Real* uz, Kernel& kernel) {
@@ -120,12 +203,6 @@ private:
       base[k] = group[k].x - lane;
       lane += group[k].count;
     }
-    // Element e of array q relative to lane 0, as an address computed in integers (lane 0 may lie
-    // outside the array, only the masked lanes are accessed: no out-of-bounds pointer arithmetic).
-    auto at = [](auto* q, std::ptrdiff_t e) {
-      return reinterpret_cast<decltype(q)>(reinterpret_cast<std::uintptr_t>(q) +
-                                           std::uintptr_t(e) * sizeof(Real));
-    };
     alignas(64) Real g[Q * width];
     alignas(64) Real bf[3 * width];
     alignas(64) Real bu[3 * width];

@@ -150,6 +150,7 @@ private:
   struct CellLinks {
     std::ptrdiff_t read[d3q19::Q], write[d3q19::Q];
     Real read_add[d3q19::Q], write_add[d3q19::Q];
+    bool shift = false; // any wall term (a moving wall's link)
   };
   std::vector<CellLinks> links_;
   // The classes of row (y, z): the first of its three (x first, interior, last) in links_.
