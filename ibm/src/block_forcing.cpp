@@ -5,6 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
+
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#define LBMIX_BLOCK_AVX 1
+#else
+#define LBMIX_BLOCK_AVX 0
+#endif
 
 namespace lbmix::ibm {
 
@@ -363,6 +371,40 @@ inline void scatter_value(Real& u, Real& f, double v, double inv_response) {
   u = Real(v);
 }
 
+#if LBMIX_BLOCK_AVX
+// Four consecutive cells of a run at once (the block's nodes are 4 doubles: u, v, w, 0): the three
+// velocity lines transposed into four nodes (gather), four nodes into the three lines (scatter),
+// with the scatter_value arithmetic on each lane (the same fused multiply-add: the same bits). The
+// scalar loops moved one value at a time, 7 (gather) and 12 (scatter) memory operations a cell.
+inline void gather4(const double* gu, const double* gv, const double* gw, double* node) {
+  const __m256d a = _mm256_loadu_pd(gu), b = _mm256_loadu_pd(gv), c = _mm256_loadu_pd(gw),
+                d = _mm256_setzero_pd();
+  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b); // u0 v0 u2 v2, u1 v1 u3 v3
+  const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d); // w0 0 w2 0, w1 0 w3 0
+  _mm256_store_pd(node, _mm256_permute2f128_pd(t0, t2, 0x20));
+  _mm256_store_pd(node + 4, _mm256_permute2f128_pd(t1, t3, 0x20));
+  _mm256_store_pd(node + 8, _mm256_permute2f128_pd(t0, t2, 0x31));
+  _mm256_store_pd(node + 12, _mm256_permute2f128_pd(t1, t3, 0x31));
+}
+
+inline void scatter4(const GridView<double>& g, std::size_t c, const double* node, double inv_response) {
+  const __m256d n0 = _mm256_load_pd(node), n1 = _mm256_load_pd(node + 4), n2 = _mm256_load_pd(node + 8),
+                n3 = _mm256_load_pd(node + 12);
+  const __m256d t0 = _mm256_unpacklo_pd(n0, n1), t1 = _mm256_unpackhi_pd(n0, n1); // u0 u1 w0 w1, v0 v1 . .
+  const __m256d t2 = _mm256_unpacklo_pd(n2, n3), t3 = _mm256_unpackhi_pd(n2, n3); // u2 u3 w2 w3, v2 v3 . .
+  const __m256d v[3] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
+                        _mm256_permute2f128_pd(t0, t2, 0x31)};
+  const __m256d inv = _mm256_set1_pd(inv_response);
+  for (int a = 0; a < 3; ++a) {
+    double* pu = g.u[a] + c;
+    double* pf = g.force[a] + c;
+    const __m256d old = _mm256_loadu_pd(pu);
+    _mm256_storeu_pd(pf, _mm256_fmadd_pd(_mm256_sub_pd(v[a], old), inv, _mm256_loadu_pd(pf)));
+    _mm256_storeu_pd(pu, v[a]);
+  }
+}
+#endif
+
 template <class Real, class Fn>
 void for_block(const GridView<Real>& g, const GridBlock& b, Fn&& fn) {
   std::size_t k = 0;
@@ -519,7 +561,13 @@ void GridBlock::gather(const GridView<Real>& g, const BlockRun* runs, std::size_
       }
     const std::size_t c = runs[r].cell;
     double* bu = u.data() + 4 * std::size_t(runs[r].offset);
-    for (std::uint32_t k = 0; k < runs[r].count; ++k) {
+    std::uint32_t k = 0;
+#if LBMIX_BLOCK_AVX
+    if constexpr (std::is_same_v<Real, double>)
+      for (; k + 4 <= runs[r].count; k += 4)
+        gather4(g.u[0] + c + k, g.u[1] + c + k, g.u[2] + c + k, bu + 4 * k);
+#endif
+    for (; k < runs[r].count; ++k) {
       bu[4 * k] = double(g.u[0][c + k]);
       bu[4 * k + 1] = double(g.u[1][c + k]);
       bu[4 * k + 2] = double(g.u[2][c + k]);
@@ -542,7 +590,13 @@ void GridBlock::scatter(const GridView<Real>& g, const BlockRun* runs, std::size
       }
     const std::size_t c = runs[r].cell;
     const double* bu = u.data() + 4 * std::size_t(runs[r].offset);
-    for (std::uint32_t k = 0; k < runs[r].count; ++k)
+    std::uint32_t k = 0;
+#if LBMIX_BLOCK_AVX
+    if constexpr (std::is_same_v<Real, double>)
+      for (; k + 4 <= runs[r].count; k += 4)
+        scatter4(g, c + k, bu + 4 * k, inv_response);
+#endif
+    for (; k < runs[r].count; ++k)
       for (int a = 0; a < 3; ++a)
         scatter_value(g.u[a][c + k], g.force[a][c + k], bu[4 * k + std::size_t(a)], inv_response);
   }
