@@ -364,13 +364,17 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     local_read[i] = std::ptrdiff_t(i * stride_);
     local_write[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
   }
+  // The force and velocity lines from cell c on (null where the step has none).
+  struct Lines {
+    const Real *fx, *fy, *fz;
+    Real *ux, *uy, *uz;
+  };
+  auto lines_at = [&](std::ptrdiff_t c) {
+    return Lines{Force ? fx + c : nullptr,  Force ? fy + c : nullptr,  Force ? fz + c : nullptr,
+                 StoreU ? ux + c : nullptr, StoreU ? uy + c : nullptr, StoreU ? uz + c : nullptr};
+  };
   auto local_cells = [&](std::ptrdiff_t c0, std::ptrdiff_t count) {
-    const Real* cfx = Force ? fx + c0 : nullptr;
-    const Real* cfy = Force ? fy + c0 : nullptr;
-    const Real* cfz = Force ? fz + c0 : nullptr;
-    Real* cux = StoreU ? ux + c0 : nullptr;
-    Real* cuy = StoreU ? uy + c0 : nullptr;
-    Real* cuz = StoreU ? uz + c0 : nullptr;
+    const auto [cfx, cfy, cfz, cux, cuy, cuz] = lines_at(c0);
     RowRest rest;
     constexpr std::ptrdiff_t w = RowRest::width;
     const std::ptrdiff_t xa = std::min<std::ptrdiff_t>(count, (w - c0 % w) % w);
@@ -382,12 +386,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   };
   auto row_step = [&](int y, int z) {
     const std::ptrdiff_t row = std::ptrdiff_t(geo.index(0, y, z));
-    const Real* rfx = Force ? fx + row : nullptr;
-    const Real* rfy = Force ? fy + row : nullptr;
-    const Real* rfz = Force ? fz + row : nullptr;
-    Real* rux = StoreU ? ux + row : nullptr;
-    Real* ruy = StoreU ? uy + row : nullptr;
-    Real* ruz = StoreU ? uz + row : nullptr;
+    const auto [rfx, rfy, rfz, rux, ruy, ruz] = lines_at(row);
     std::ptrdiff_t so[Q], wo[Q];
     Real sa[Q], wa[Q];
     if (even) {
