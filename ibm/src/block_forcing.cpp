@@ -364,10 +364,16 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
 }
 
 // The scatter at one grid value: the force takes the velocity change over the response (the
-// forcing's f += S F, block_forcing.hpp), then the velocity its new value v.
+// forcing's f += S F, block_forcing.hpp), then the velocity its new value v. With FMA, as one fused
+// multiply-add, written out so that it is scatter4's arithmetic whatever the compiler's
+// contraction setting (GCC contracted the plain expression into the same instruction).
 template <class Real>
 inline void scatter_value(Real& u, Real& f, double v, double inv_response) {
+#if defined(__FMA__)
+  f = Real(std::fma(v - double(u), inv_response, double(f)));
+#else
   f = Real(double(f) + (v - double(u)) * inv_response);
+#endif
   u = Real(v);
 }
 

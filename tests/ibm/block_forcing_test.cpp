@@ -199,7 +199,10 @@ TEST(BlockForcing, GatherAndScatterOverRunsEqualTheWholeBoxOnTheirCells) {
       whole.u[4 * k + std::size_t(d)] += du;
       part.u[4 * k + std::size_t(d)] = whole.u[4 * k + std::size_t(d)];
     }
-  whole.response = part.response = 0.5;
+  // A response whose inverse is not a power of two: (u_new - u_old)/response then rounds, so the
+  // runs' four-cell scatter and the whole box's scalar loop agree only with the same arithmetic
+  // (one fused multiply-add on an FMA machine).
+  whole.response = part.response = 0.3;
   const Grid<double> before = b;
   whole.scatter(a.view());
   part.scatter(b.view(), runs.data(), runs.size());
@@ -214,7 +217,8 @@ TEST(BlockForcing, GatherAndScatterOverRunsEqualTheWholeBoxOnTheirCells) {
     for (int d = 0; d < 3; ++d)
       if (b.u[d][i] != before.u[d][i]) {
         ++changed;
-        ASSERT_EQ(b.force[d][i], before.force[d][i] + (b.u[d][i] - before.u[d][i]) * (1.0 / 0.5)) << i;
+        // Forces of ~3e-3: 1e-17 is a few ulps, far below a wrong cell's change.
+        ASSERT_NEAR(b.force[d][i], before.force[d][i] + (b.u[d][i] - before.u[d][i]) / 0.3, 1e-17) << i;
       }
   EXPECT_GT(changed, std::size_t(1000));
 }

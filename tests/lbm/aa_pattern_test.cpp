@@ -184,6 +184,11 @@ TEST(AaPattern, ThreadedPlanesWithRowsOffTheVectorMatchTwoArrayUpdate) {
   cfg.boundaries.faces[YPlus].velocity = {0.03, 0.0, -0.01};
   compare_with_reference<double>(cfg, 4);
   compare_with_reference<float>(cfg, 4, 1e-6);
+  // Above the threshold with fewer planes than two a thread: the local step row by row in
+  // parallel (the lattice's fallback).
+  auto few_planes = small({19, 600, 3});
+  compare_with_reference<double>(few_planes, 4);
+  compare_with_reference<float>(few_planes, 4, 1e-6);
   omp_set_num_threads(saved);
 }
 
