@@ -108,14 +108,16 @@ struct BlockWork {
 
 // Each sphere's support box and runs, found once (the coupled step finds them while it plans the
 // supports, outside its IB stage): the coupled step's support (support_box, support_runs) for the
-// marker sphere, whose internal-fluid ball lies inside it for these radii.
+// marker sphere, whose internal-fluid ball lies inside it for these radii; the box half_box wide
+// about the centre (the marker radius, the kernel's half width and a node).
 struct Support {
   std::array<int, 6> box{};
   std::vector<BlockRun> runs;
 };
 
 std::vector<Support> sphere_supports(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
-                                     const RigidBodies& bodies, double radius, Kernel kernel) {
+                                     const RigidBodies& bodies, double radius, Kernel kernel,
+                                     double half_box) {
   const double reach = kernel_half_width(kernel);
   std::vector<Support> out(bodies.size());
   for (std::size_t b = 0; b < bodies.size(); ++b) {
@@ -123,7 +125,7 @@ std::vector<Support> sphere_supports(const std::array<int, 3>& n, const std::arr
     shape.centre = {bodies.centre[0][b], bodies.centre[1][b], bodies.centre[2][b]};
     shape.surface_radius = radius;
     shape.reach = reach;
-    out[b].box = support_box(n, periodic, shape.centre, radius + reach + 1.0);
+    out[b].box = support_box(n, periodic, shape.centre, half_box);
     support_runs(n, periodic, out[b].box, shape, out[b].runs);
   }
   return out;
@@ -200,7 +202,7 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
   // forcing is base_case_iterations sweeps and the interpolation of the error left.
   const double half_box = cfg.radius + kernel_half_width(cfg.kernel) + 1.0;
   const auto groups = disjoint_groups(bodies, half_box, cfg.n);
-  const auto supports = sphere_supports(g.n, g.periodic, bodies, cfg.radius, cfg.kernel);
+  const auto supports = sphere_supports(g.n, g.periodic, bodies, cfg.radius, cfg.kernel, half_box);
   double support_nodes = 0.0; // the support cells of all spheres
   for (const Support& sp : supports)
     for (const BlockRun& r : sp.runs)

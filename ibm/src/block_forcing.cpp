@@ -516,22 +516,30 @@ void support_runs(const std::array<int, 3>& n, const std::array<bool, 3>& period
   }
 }
 
+std::array<int, 6> clamp_box(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                             std::array<int, 6> box) {
+  for (std::size_t a = 0; a < 3; ++a) {
+    int& lo = box[2 * a];
+    int& hi = box[2 * a + 1];
+    if (!periodic[a]) {
+      lo = std::max(lo, 0);
+      hi = std::min(hi, n[a] - 1);
+    } else if (hi - lo + 1 >= n[a]) {
+      lo = 0;
+      hi = n[a] - 1;
+    }
+  }
+  return box;
+}
+
 std::array<int, 6> support_box(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
                                const std::array<double, 3>& centre, double r) {
   std::array<int, 6> b{};
-  for (int a = 0; a < 3; ++a) {
-    int lo = int(std::floor(centre[std::size_t(a)] - r)), hi = int(std::ceil(centre[std::size_t(a)] + r));
-    if (!periodic[std::size_t(a)]) {
-      lo = std::max(lo, 0);
-      hi = std::min(hi, n[std::size_t(a)] - 1);
-    } else if (hi - lo + 1 >= n[std::size_t(a)]) {
-      lo = 0;
-      hi = n[std::size_t(a)] - 1;
-    }
-    b[std::size_t(2 * a)] = lo;
-    b[std::size_t(2 * a + 1)] = hi;
+  for (std::size_t a = 0; a < 3; ++a) {
+    b[2 * a] = int(std::floor(centre[a] - r));
+    b[2 * a + 1] = int(std::ceil(centre[a] + r));
   }
-  return b;
+  return clamp_box(n, periodic, b);
 }
 
 template <class Real>

@@ -103,14 +103,15 @@ struct RowLanes {
       bool plain = true; // no wall terms
       for (int k = g0; k < g1; ++k)
         plain = plain && !group[k].shift;
-      if (plain && g1 - g0 == 3)
-        collide_plain<3, Force, StoreU>(g0, f, fx, fy, fz, ux, uy, uz, kernel);
-      else if (plain && g1 - g0 == 2)
-        collide_plain<2, Force, StoreU>(g0, f, fx, fy, fz, ux, uy, uz, kernel);
-      else if (plain && g1 - g0 == 1)
-        collide_plain<1, Force, StoreU>(g0, f, fx, fy, fz, ux, uy, uz, kernel);
+      const int count = g1 - g0;
+      if (plain && count == 3)
+        collide<3, false, Force, StoreU>(g0, count, f, fx, fy, fz, ux, uy, uz, kernel);
+      else if (plain && count == 2)
+        collide<2, false, Force, StoreU>(g0, count, f, fx, fy, fz, ux, uy, uz, kernel);
+      else if (plain && count == 1)
+        collide<1, false, Force, StoreU>(g0, count, f, fx, fy, fz, ux, uy, uz, kernel);
       else
-        collide<Force, StoreU>(g0, g1, f, fx, fy, fz, ux, uy, uz, kernel);
+        collide<0, true, Force, StoreU>(g0, count, f, fx, fy, fz, ux, uy, uz, kernel);
       g0 = g1;
     }
     n = 0;
@@ -124,28 +125,40 @@ private:
     return reinterpret_cast<P*>(reinterpret_cast<std::uintptr_t>(q) + std::uintptr_t(e) * sizeof(Real));
   }
 
-  // N groups without wall terms (a row's usual case: its two face cells and its tail at odd time,
-  // a head and a tail at even time): the loops over populations and groups unrolled, each group's
-  // mask, lane 0 and links held in registers (the general loop below reloaded them for each of
-  // the 19 populations and tested each group's wall terms: its scalar work cost as much as three
-  // whole vectors of cells). The same accesses and the same kernel: the same bits.
-  template <int N, bool Force, bool StoreU, class Kernel>
-  void collide_plain(int g0, Real* f, const Real* fx, const Real* fy, const Real* fz, Real* ux, Real* uy,
-                     Real* uz, Kernel& kernel) {
+  // Groups g0 .. g0 + count - 1 (count = N where N > 0, known at compile time) collided as one
+  // vector. Without wall terms (Terms false: a row's usual case, its two face cells and its tail at
+  // odd time, a head and a tail at even time) the loops over populations and groups unroll, each
+  // group's mask, lane 0 and links held in registers; the general form (N = 0, Terms: rows at a
+  // moving wall) adds each group's wall terms. The loop with a run-time count reloaded each group's
+  // fields for each of the 19 populations and tested its wall terms: its scalar work cost as much
+  // as three whole vectors of cells. The same accesses and the same kernel: the same bits.
+  template <int N, bool Terms, bool Force, bool StoreU, class Kernel>
+  void collide(int g0, int count, Real* f, const Real* fx, const Real* fy, const Real* fz, Real* ux, Real* uy,
+               Real* uz, Kernel& kernel) {
     using M = LaneMemory<Real>;
     using V = typename M::V;
-    typename M::Mask mask[N];
-    std::ptrdiff_t base[N];
-    const std::ptrdiff_t* so[N];
-    const std::ptrdiff_t* wo[N];
+    constexpr int K = N > 0 ? N : capacity;
+    const int groups = N > 0 ? N : count;
+    // Each group's fields in locals (the masked stores may alias the groups: fields read through
+    // the group would be reloaded after each store).
+    typename M::Mask mask[K]{};
+    std::ptrdiff_t base[K]{}; // the index of lane 0 in the group's arrays: x - first lane
+    const std::ptrdiff_t* so[K]{};
+    const std::ptrdiff_t* wo[K]{};
+    const Real* sa[K]{};
+    const Real* wa[K]{};
+    bool shift[K]{};
     int lane = 0;
 #pragma GCC unroll 3
-    for (int k = 0; k < N; ++k) {
+    for (int k = 0; k < groups; ++k) {
       const Group& G = group[g0 + k];
       mask[k] = typename M::Mask(((1u << G.count) - 1u) << lane);
       base[k] = G.x - lane;
       so[k] = G.so;
       wo[k] = G.wo;
+      sa[k] = G.sa;
+      wa[k] = G.wa;
+      shift[k] = Terms && G.shift;
       lane += G.count;
     }
     alignas(64) Real g[Q * width];
@@ -155,8 +168,11 @@ private:
     for (int i = 0; i < Q; ++i) {
       V v = Real(d3q19::w[i]) - V{}; // lanes at rest
 #pragma GCC unroll 3
-      for (int k = 0; k < N; ++k)
+      for (int k = 0; k < groups; ++k) {
         v = M::load(v, mask[k], at(f, so[k][i] + base[k]));
+        if (shift[k])
+          v = M::blend(v, mask[k], v + sa[k][i]);
+      }
       __builtin_memcpy(g + i * width, &v, sizeof v);
     }
     if constexpr (Force) {
@@ -164,7 +180,7 @@ private:
       for (int a = 0; a < 3; ++a) {
         V v = V{};
 #pragma GCC unroll 3
-        for (int k = 0; k < N; ++k)
+        for (int k = 0; k < groups; ++k)
           v = M::load(v, mask[k], at(src[a], base[k]));
         __builtin_memcpy(bf + a * width, &v, sizeof v);
       }
@@ -175,8 +191,8 @@ private:
       V v;
       __builtin_memcpy(&v, g + i * width, sizeof v);
 #pragma GCC unroll 3
-      for (int k = 0; k < N; ++k)
-        M::store(at(f, wo[k][i] + base[k]), mask[k], v);
+      for (int k = 0; k < groups; ++k)
+        M::store(at(f, wo[k][i] + base[k]), mask[k], shift[k] ? v + wa[k][i] : v);
     }
     if constexpr (StoreU) {
       Real* dst[3] = {ux, uy, uz};
@@ -184,62 +200,7 @@ private:
         V v;
         __builtin_memcpy(&v, bu + a * width, sizeof v);
 #pragma GCC unroll 3
-        for (int k = 0; k < N; ++k)
-          M::store(at(dst[a], base[k]), mask[k], v);
-      }
-    }
-  }
-
-  template <bool Force, bool StoreU, class Kernel>
-  void collide(int g0, int g1, Real* f, const Real* fx, const Real* fy, const Real* fz, Real* ux, Real* uy,
-               Real* uz, Kernel& kernel) {
-    using M = LaneMemory<Real>;
-    using V = typename M::V;
-    typename M::Mask mask[capacity]{};
-    std::ptrdiff_t base[capacity]{}; // the index of lane 0 in the group's arrays: x - first lane
-    int lane = 0;
-    for (int k = g0; k < g1; ++k) {
-      mask[k] = typename M::Mask(((1u << group[k].count) - 1u) << lane);
-      base[k] = group[k].x - lane;
-      lane += group[k].count;
-    }
-    alignas(64) Real g[Q * width];
-    alignas(64) Real bf[3 * width];
-    alignas(64) Real bu[3 * width];
-    for (int i = 0; i < Q; ++i) {
-      V v = Real(d3q19::w[i]) - V{}; // lanes at rest
-      for (int k = g0; k < g1; ++k) {
-        const Group& G = group[k];
-        v = M::load(v, mask[k], at(f, G.so[i] + base[k]));
-        if (G.shift)
-          v = M::blend(v, mask[k], v + G.sa[i]);
-      }
-      __builtin_memcpy(g + i * width, &v, sizeof v);
-    }
-    if constexpr (Force) {
-      const Real* src[3] = {fx, fy, fz};
-      for (int a = 0; a < 3; ++a) {
-        V v = V{};
-        for (int k = g0; k < g1; ++k)
-          v = M::load(v, mask[k], at(src[a], base[k]));
-        __builtin_memcpy(bf + a * width, &v, sizeof v);
-      }
-    }
-    kernel(g, bf, bf + width, bf + 2 * width, bu, bu + width, bu + 2 * width);
-    for (int i = 0; i < Q; ++i) {
-      V v;
-      __builtin_memcpy(&v, g + i * width, sizeof v);
-      for (int k = g0; k < g1; ++k) {
-        const Group& G = group[k];
-        M::store(at(f, G.wo[i] + base[k]), mask[k], G.shift ? v + G.wa[i] : v);
-      }
-    }
-    if constexpr (StoreU) {
-      Real* dst[3] = {ux, uy, uz};
-      for (int a = 0; a < 3; ++a) {
-        V v;
-        __builtin_memcpy(&v, bu + a * width, sizeof v);
-        for (int k = g0; k < g1; ++k)
+        for (int k = 0; k < groups; ++k)
           M::store(at(dst[a], base[k]), mask[k], v);
       }
     }

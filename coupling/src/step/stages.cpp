@@ -171,8 +171,7 @@ void plan_supports(SystemState& s) {
   const int w = ibm::kernel_width(s.config.kernel);
   const std::size_t m_end = s.markers.size();
   // Their box from the stencils' first nodes unwrapped (as a sphere's box: block_forcing.hpp maps a
-  // stencil's nodes from its unwrapped start), then as support_box clamps one: to a wall axis, and
-  // to [0, n) on a periodic axis it spans.
+  // stencil's nodes from its unwrapped start), clamped as a sphere's (ibm::clamp_box).
   std::array<int, 6> box{std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
                          std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
                          std::numeric_limits<int>::max(), std::numeric_limits<int>::min()};
@@ -192,20 +191,8 @@ void plan_supports(SystemState& s) {
           mask[idx] |= kSupportBit | kOtherBit;
         }
   }
-  if (m_end > s.bodies.marker_begin[first_other]) {
-    for (std::size_t a = 0; a < 3; ++a) {
-      int& lo = box[2 * a];
-      int& hi = box[2 * a + 1];
-      if (!periodic[a]) {
-        lo = std::max(lo, 0);
-        hi = std::min(hi, n[a] - 1);
-      } else if (hi - lo + 1 >= n[a]) {
-        lo = 0;
-        hi = n[a] - 1;
-      }
-    }
-    next.body_box = box;
-  }
+  if (m_end > s.bodies.marker_begin[first_other])
+    next.body_box = ibm::clamp_box(n, periodic, box);
 }
 
 // Undoes the last forcing where the fluid step has not (sup.force_reset): its force lived only
@@ -337,14 +324,6 @@ public:
     }
     if (other_on_block && spheres == 0)
       force_other_block();
-    // The other bodies' error first, then the spheres' in sphere order (a fixed order of sums).
-    auto combine_other = [&] {
-      if (!others)
-        return;
-      err_max = std::max(err_max, other_err_max);
-      err_sq += other_err_sq;
-      iterations = std::max(iterations, other_iterations);
-    };
     // The spheres, each on its own dense block (ibm/block_forcing.hpp). Spheres are grouped into
     // cells at least one support box wide; cells are coloured by the parity of their indices, so two
     // cells of a colour are a cell apart and their spheres' boxes cannot share a node. The order is
@@ -432,15 +411,19 @@ public:
       }
       for (const auto& w : work_)
         rep.ib_parts += w.parts;
-      combine_other();
-      for (std::size_t i = 0; i < spheres; ++i) { // in sphere order: independent of the threads
-        err_max = std::max(err_max, sphere_error_[i][0]);
-        err_sq += sphere_error_[i][1];
-        iterations = std::max(iterations, sphere_iterations_[i]);
-      }
     }
-    if (spheres == 0)
-      combine_other();
+    // The other bodies' error first, then the spheres' in sphere order: a fixed order of sums,
+    // independent of the threads.
+    if (others) {
+      err_max = std::max(err_max, other_err_max);
+      err_sq += other_err_sq;
+      iterations = std::max(iterations, other_iterations);
+    }
+    for (std::size_t i = 0; i < spheres; ++i) {
+      err_max = std::max(err_max, sphere_error_[i][0]);
+      err_sq += sphere_error_[i][1];
+      iterations = std::max(iterations, sphere_iterations_[i]);
+    }
     const double nm = double(std::max<std::size_t>(1, s.markers.size()));
     rep.no_slip = {err_max, std::sqrt(err_sq / nm)};
     rep.forcing_iterations = iterations;

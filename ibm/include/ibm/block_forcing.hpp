@@ -87,8 +87,8 @@ struct GridBlock {
 };
 
 // A sphere's support (the coupling's IbSupportCells) around `centre`: the nodes within
-// `ball_radius` of it, and, for a surface_radius > 0, the nodes x whose cube [x - reach, x + reach]^3 reaches within
-// surface_radius of it (the sum of that ball and the cube: every node within `reach` per axis of a
+// `ball_radius` of it, and, for a surface_radius > 0, the nodes x whose cube [x - reach, x + reach]^3 reaches
+// within surface_radius of it (the sum of that ball and the cube: every node within `reach` per axis of a
 // point of the ball, the markers' sphere included). Per row both are chords about the centre, so
 // their union is the longer.
 struct SupportShape {
@@ -98,9 +98,14 @@ struct SupportShape {
   double reach = 0.0;
 };
 
-// The support box of a sphere at `centre`: [floor(c - r), ceil(c + r)] per axis, clamped to the
-// lattice on a wall axis, and the whole axis [0, n) on a periodic axis it would cover at least
-// once (support_runs and the block forcing take such a box as starting at 0).
+// An unwrapped box (lo, hi per axis) clamped to the lattice on a wall axis, and made the whole axis
+// [0, n) on a periodic axis it would cover at least once (support_runs and the block forcing take
+// such a box as starting at 0).
+std::array<int, 6> clamp_box(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+                             std::array<int, 6> box);
+
+// The support box of a sphere at `centre`: [floor(c - r), ceil(c + r)] per axis, clamped
+// (clamp_box).
 std::array<int, 6> support_box(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
                                const std::array<double, 3>& centre, double r);
 
