@@ -14,3 +14,9 @@ target_link_libraries(test_coupling PRIVATE lbmix::coupling GTest::gtest_main lb
 # The reference CSVs are checked against the C++ tables.
 target_compile_definitions(test_coupling PRIVATE LBMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_coupling PROPERTIES LABELS coupling DISCOVERY_TIMEOUT 60)
+
+# The step's allocations, counted by a replaced operator new: a binary of its own, so that the
+# replacement touches no other test.
+add_executable(test_coupling_alloc allocation_test.cpp)
+target_link_libraries(test_coupling_alloc PRIVATE lbmix::coupling GTest::gtest_main lbmix_options)
+gtest_discover_tests(test_coupling_alloc PROPERTIES LABELS coupling DISCOVERY_TIMEOUT 60)

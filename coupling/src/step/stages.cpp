@@ -574,9 +574,12 @@ private:
       // The cells of a colour with the most markers first, so that the threads taking them one by
       // one finish a colour together (the largest last would leave the others waiting for it
       // where the next colour's spheres overlap it). Cells of a colour share no node: the order
-      // is speed only.
-      std::stable_sort(colour_cells_.begin() + std::ptrdiff_t(colour_begin), colour_cells_.end(),
-                       [&](std::size_t a, std::size_t b) { return cell_markers_[a] > cell_markers_[b]; });
+      // is speed only. Ties in cell order (std::sort with the cell as the second key: a stable
+      // sort's order without its buffer, which std::stable_sort allocates at each call).
+      std::sort(colour_cells_.begin() + std::ptrdiff_t(colour_begin), colour_cells_.end(),
+                [&](std::size_t a, std::size_t b) {
+                  return cell_markers_[a] != cell_markers_[b] ? cell_markers_[a] > cell_markers_[b] : a < b;
+                });
     }
   }
 
