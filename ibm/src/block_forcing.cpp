@@ -223,6 +223,7 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
   const bool rows = !(periodic[0] && b.n[0] == grid_n[0]) && b.n[0] >= W;
   constexpr int W2 = W * W;
   block_stencils<K>(grid_n, periodic, inv_h, b, m, first, last, rows, s);
+  s.gv.resize(4 * count); // no allocation once grown
   // The block's velocity, interleaved (x, y, z, 0 per node): a node's three components in one
   // 4-wide vector.
   double* u4 = b.u.data();
@@ -260,7 +261,7 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
   };
   auto store4 = [](double* p, V4 v) { __builtin_memcpy(p, &v, sizeof v); };
   // base[node] += w gv over the stencil of marker l: per node (w_z w_y) (w_x gv), one multiply-add.
-  auto spread4 = [&](double* base, std::size_t l, const double(&gv)[4]) {
+  auto spread4 = [&](double* base, std::size_t l, const double* gv) {
     if (!rows) {
       for_stencil(l, [&](std::uint32_t i, double wk) {
         double* p = base + 4 * std::size_t(i);
@@ -316,24 +317,34 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
       acc[a] += t[a];
   };
 
-  // The interpolation and the no-slip error.
+  // The marker arrays of [first, last) (restrict: the loops below then keep them in registers
+  // instead of reloading them after each store).
+  double* __restrict ui[3] = {m.u_interp[0].data() + first, m.u_interp[1].data() + first,
+                              m.u_interp[2].data() + first};
+  const double* __restrict ut[3] = {m.u_target[0].data() + first, m.u_target[1].data() + first,
+                                    m.u_target[2].data() + first};
+  double* __restrict fl[3] = {m.force[0].data() + first, m.force[1].data() + first,
+                              m.force[2].data() + first};
+  const double* __restrict area = m.area.data() + first;
+  // The interpolation, then the no-slip error over the markers in their order (its sums a chain
+  // of their own, out of the stencils' loop).
   auto interpolate = [&](double& emax, double& esum) {
-    emax = 0.0;
-    esum = 0.0;
     for (std::size_t l = 0; l < count; ++l) {
       double acc[4] = {0.0, 0.0, 0.0, 0.0};
       interpolate4(l, acc);
-      const std::size_t g = first + l;
-      m.u_interp[0][g] = acc[0];
-      m.u_interp[1][g] = acc[1];
-      m.u_interp[2][g] = acc[2];
-      const double ex = m.u_target[0][g] - acc[0], ey = m.u_target[1][g] - acc[1],
-                   ez = m.u_target[2][g] - acc[2];
-      const double e2 = ex * ex + ey * ey + ez * ez;
-      esum += e2;
-      emax = std::max(emax, e2);
+      ui[0][l] = acc[0];
+      ui[1][l] = acc[1];
+      ui[2][l] = acc[2];
     }
-    emax = std::sqrt(emax);
+    double e_max = 0.0, e_sum = 0.0;
+    for (std::size_t l = 0; l < count; ++l) {
+      const double ex = ut[0][l] - ui[0][l], ey = ut[1][l] - ui[1][l], ez = ut[2][l] - ui[2][l];
+      const double e2 = ex * ex + ey * ey + ez * ez;
+      e_sum += e2;
+      e_max = std::max(e_max, e2);
+    }
+    emax = std::sqrt(e_max);
+    esum = e_sum;
   };
 
   // The sweeps update the block's velocity only (u += response S dF); the force density is
@@ -345,19 +356,25 @@ BlockForcingResult forcing_k(const std::array<int, 3>& grid_n, const std::array<
     interpolate(r.max_error, r.sum_sq_error);
     if (it == cfg.max_iterations || r.max_error < cfg.tolerance)
       break;
-    // dF = (U_target - U)/response; F += dF; u += response S dF.
+    // dF = (U_target - U)/response; F += dF; u += response S dF: the markers' vectors response
+    // dF A/h^2 in one loop over the markers, then their spreading.
+    double* __restrict gv4 = s.gv.data();
+#pragma omp simd
     for (std::size_t l = 0; l < count; ++l) {
-      const std::size_t g = first + l;
-      const double dfx = (m.u_target[0][g] - m.u_interp[0][g]) * inv_response;
-      const double dfy = (m.u_target[1][g] - m.u_interp[1][g]) * inv_response;
-      const double dfz = (m.u_target[2][g] - m.u_interp[2][g]) * inv_response;
-      m.force[0][g] += dfx;
-      m.force[1][g] += dfy;
-      m.force[2][g] += dfz;
-      const double scale = m.area[g] * area_to_volume * cfg.response;
-      const double gv[4] = {dfx * scale, dfy * scale, dfz * scale, 0.0};
-      spread4(u4, l, gv);
+      const double dfx = (ut[0][l] - ui[0][l]) * inv_response;
+      const double dfy = (ut[1][l] - ui[1][l]) * inv_response;
+      const double dfz = (ut[2][l] - ui[2][l]) * inv_response;
+      fl[0][l] += dfx;
+      fl[1][l] += dfy;
+      fl[2][l] += dfz;
+      const double scale = area[l] * area_to_volume * cfg.response;
+      gv4[4 * l] = dfx * scale;
+      gv4[4 * l + 1] = dfy * scale;
+      gv4[4 * l + 2] = dfz * scale;
+      gv4[4 * l + 3] = 0.0;
     }
+    for (std::size_t l = 0; l < count; ++l)
+      spread4(u4, l, gv4 + 4 * l);
     ++r.iterations;
   }
   return r;

@@ -128,6 +128,7 @@ struct BlockForcingScratch {
   std::vector<double> w3;             // per marker: width^2 row weights and width x weights (or width^3)
   std::vector<std::uint32_t> i3;      // per marker: width^2 row starts (or width^3 block indices)
   std::vector<std::uint32_t> general; // the markers whose rows need the general construction
+  std::vector<double> gv;             // per marker: its spreading vector (x, y, z, 0) of a sweep
 };
 
 // Pre: every marker's stencil lies inside the block (the coupling's support box: the body, the
