@@ -68,22 +68,39 @@ void pose_body(const RigidBodies& bodies, MarkerSet& m, std::size_t b) {
   const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
   const double vx = bodies.velocity[0][b], vy = bodies.velocity[1][b], vz = bodies.velocity[2][b];
   const double wx = bodies.omega[0][b], wy = bodies.omega[1][b], wz = bodies.omega[2][b];
-  const std::size_t first = bodies.marker_begin[b];
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    const double px = t.position[0][k], py = t.position[1][k], pz = t.position[2][k];
+  const std::size_t first = bodies.marker_begin[b], count = t.size();
+  // The arrays as restrict pointers: the loop then runs as vectors of markers (the compiler had
+  // to assume that the 11 output arrays might overlap the template's and kept it scalar).
+  const double* __restrict tx = t.position[0].data();
+  const double* __restrict ty = t.position[1].data();
+  const double* __restrict tz = t.position[2].data();
+  const double* __restrict ta = t.area.data();
+  double* __restrict X = m.position[0].data() + first;
+  double* __restrict Y = m.position[1].data() + first;
+  double* __restrict Z = m.position[2].data() + first;
+  double* __restrict U = m.u_target[0].data() + first;
+  double* __restrict V = m.u_target[1].data() + first;
+  double* __restrict W = m.u_target[2].data() + first;
+  double* __restrict A = m.area.data() + first;
+  std::int32_t* __restrict owner = m.body.data() + first;
+  const double R0 = R[0], R1 = R[1], R2 = R[2], R3 = R[3], R4 = R[4], R5 = R[5], R6 = R[6], R7 = R[7],
+               R8 = R[8];
+  const auto id = static_cast<std::int32_t>(b);
+#pragma omp simd
+  for (std::size_t k = 0; k < count; ++k) {
+    const double px = tx[k], py = ty[k], pz = tz[k];
     // r = R x_t is the lab-frame arm X - c.
-    const double rx = R[0] * px + R[1] * py + R[2] * pz;
-    const double ry = R[3] * px + R[4] * py + R[5] * pz;
-    const double rz = R[6] * px + R[7] * py + R[8] * pz;
-    const std::size_t l = first + k;
-    m.position[0][l] = cx + rx;
-    m.position[1][l] = cy + ry;
-    m.position[2][l] = cz + rz;
-    m.u_target[0][l] = vx + (wy * rz - wz * ry);
-    m.u_target[1][l] = vy + (wz * rx - wx * rz);
-    m.u_target[2][l] = vz + (wx * ry - wy * rx);
-    m.area[l] = t.area[k];
-    m.body[l] = static_cast<std::int32_t>(b);
+    const double rx = R0 * px + R1 * py + R2 * pz;
+    const double ry = R3 * px + R4 * py + R5 * pz;
+    const double rz = R6 * px + R7 * py + R8 * pz;
+    X[k] = cx + rx;
+    Y[k] = cy + ry;
+    Z[k] = cz + rz;
+    U[k] = vx + (wy * rz - wz * ry);
+    V[k] = vy + (wz * rx - wx * rz);
+    W[k] = vz + (wx * ry - wy * rx);
+    A[k] = ta[k];
+    owner[k] = id;
   }
 }
 } // namespace
