@@ -19,6 +19,24 @@
 #include <stdexcept>
 #include <thread>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#define LBMIX_INTERNAL_AVX512 1
+namespace {
+// The sum of a vector's 8 lanes (halves, then quarters, then the pair). The masked forms of the
+// intrinsics with all lanes set: GCC 12's unmasked ones warn of an uninitialised value inside
+// their own header (GCC bug 105593).
+inline double lane_sum(__m512d v) {
+  const __m256d s4 =
+      _mm256_add_pd(_mm512_maskz_extractf64x4_pd(0xF, v, 0), _mm512_maskz_extractf64x4_pd(0xF, v, 1));
+  const __m128d s2 = _mm_add_pd(_mm256_castpd256_pd128(s4), _mm256_extractf128_pd(s4, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_unpackhi_pd(s2, s2)));
+}
+} // namespace
+#else
+#define LBMIX_INTERNAL_AVX512 0
+#endif
+
 namespace lbmix::coupling {
 
 namespace {
@@ -715,6 +733,12 @@ private:
       const double a = s.spheres.radius[i];
       const int nbx = sb[1] - sb[0] + 1, nby = sb[3] - sb[2] + 1;
       double p0 = 0.0, p1 = 0.0, p2 = 0.0, l0 = 0.0, l1 = 0.0, l2 = 0.0; // P and L
+#if LBMIX_INTERNAL_AVX512
+      // P and L per lane of 8 consecutive cells of a run, over all the sphere's runs: one horizontal
+      // sum per sphere (a simd reduction per run spent more on its start and end than on the cells).
+      __m512d P0 = _mm512_setzero_pd(), P1 = P0, P2 = P0, L0 = P0, L1 = P0, L2 = P0;
+      const __m512d lane = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
+#endif
       const double* vel[3] = {lat.velocity(0), lat.velocity(1), lat.velocity(2)};
       // Over the support's runs (which hold every cell with phi > 0), in z, y, x order as a box would.
       // Only the part of a run within a + 1/2 of the centre (plus a cell each side) can have
@@ -722,6 +746,9 @@ private:
       const double reach = a + 0.5;
       const bool wraps_x = s.box.periodic[0] && sb[1] - sb[0] + 1 >= n[0];
       const std::size_t k_end = s.supports.run_begin[i + 1];
+      const std::uint32_t unbx = std::uint32_t(nbx), unby = std::uint32_t(nby);
+      std::uint32_t row_start = 0; // the block row (ly, lz) begins at this block index
+      int ly = 0, lz = 0;
       for (std::size_t k = s.supports.run_begin[i]; k < k_end; ++k) {
         const auto& run = s.supports.runs[k];
         // The velocity lines of a run a few runs ahead: short scattered runs leave the hardware
@@ -732,9 +759,21 @@ private:
             __builtin_prefetch(v, 0);
             __builtin_prefetch(v + s.supports.runs[k + 4].count - 1, 0);
           }
-        const int lx0 = int(run.offset % std::uint32_t(nbx)),
-                  ly = int((run.offset / std::uint32_t(nbx)) % std::uint32_t(nby)),
-                  lz = int(run.offset / (std::uint32_t(nbx) * std::uint32_t(nby)));
+        // The run's block row (ly, lz): the runs come in block order, so the row is found by
+        // stepping on from the last run's (a division where they would not).
+        if (run.offset < row_start) {
+          row_start = run.offset - run.offset % unbx;
+          ly = int((run.offset / unbx) % unby);
+          lz = int(run.offset / (unbx * unby));
+        }
+        while (run.offset >= row_start + unbx) {
+          row_start += unbx;
+          if (++ly == nby) {
+            ly = 0;
+            ++lz;
+          }
+        }
+        const int lx0 = int(run.offset - row_start);
         // The offsets along y and z hold for the whole run (the minimum image as for a cell).
         double ry = sb[2] + ly - c[1], rz = sb[4] + lz - c[2];
         if (s.box.periodic[1] && std::abs(ry) > 0.5 * n[1])
@@ -753,17 +792,40 @@ private:
         if (q0 >= q1)
           continue;
         const double ryz2 = ry * ry + rz * rz;
-        // Per cell: phi, then phi u into P and phi (r x u) into L, summed as vectors of cells (a fixed
-        // order of sums for a given build: the same for any thread count). Along x the offset grows
-        // with q, so a run needs the minimum image only if one of its ends does: the runs of a box
-        // that spans the periodic x axis (clamped to [0, n), so |rx| < n: the image is rx -/+ n).
+        // Per cell: phi, then phi u into P and phi (r x u) into L. Along x the offset grows with q,
+        // so a run needs the minimum image only if one of its ends does: the runs of a box that
+        // spans the periodic x axis (clamped to [0, n), so |rx| < n: the image is rx -/+ n).
         const double* vx = vel[0] + run.cell;
         const double* vy = vel[1] + run.cell;
         const double* vz = vel[2] + run.cell;
         const double rx0 = double(sb[0] + lx0) - c[0], half_x = 0.5 * n[0];
         const bool image_x =
             s.box.periodic[0] && (std::abs(rx0 + q0) > half_x || std::abs(rx0 + (q1 - 1)) > half_x);
-#pragma omp simd reduction(+ : p0, p1, p2, l0, l1, l2)
+#if LBMIX_INTERNAL_AVX512
+        if (!image_x) {
+          // 8 cells at a time into the sphere's vector sums; the lanes past the run's end masked
+          // (loads of 0, phi 0).
+          const __m512d vry = _mm512_set1_pd(ry), vrz = _mm512_set1_pd(rz), vryz2 = _mm512_set1_pd(ryz2),
+                        vreach = _mm512_set1_pd(reach), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+          for (std::uint32_t q = q0; q < q1; q += 8) {
+            const std::uint32_t left = q1 - q;
+            const __mmask8 k = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
+            const __m512d ux = _mm512_maskz_loadu_pd(k, vx + q), uy = _mm512_maskz_loadu_pd(k, vy + q),
+                          uz = _mm512_maskz_loadu_pd(k, vz + q);
+            const __m512d rx = _mm512_add_pd(_mm512_set1_pd(rx0 + q), lane);
+            const __m512d r = _mm512_maskz_sqrt_pd(k, _mm512_fmadd_pd(rx, rx, vryz2));
+            const __m512d phi =
+                _mm512_maskz_min_pd(k, _mm512_maskz_max_pd(k, _mm512_sub_pd(vreach, r), zero), one);
+            P0 = _mm512_fmadd_pd(phi, ux, P0);
+            P1 = _mm512_fmadd_pd(phi, uy, P1);
+            P2 = _mm512_fmadd_pd(phi, uz, P2);
+            L0 = _mm512_fmadd_pd(phi, _mm512_fmsub_pd(vry, uz, _mm512_mul_pd(vrz, uy)), L0);
+            L1 = _mm512_fmadd_pd(phi, _mm512_fmsub_pd(vrz, ux, _mm512_mul_pd(rx, uz)), L1);
+            L2 = _mm512_fmadd_pd(phi, _mm512_fmsub_pd(rx, uy, _mm512_mul_pd(vry, ux)), L2);
+          }
+          continue;
+        }
+#endif
         for (std::uint32_t q = q0; q < q1; ++q) {
           double rx = rx0 + q;
           if (image_x && std::abs(rx) > half_x)
@@ -777,6 +839,16 @@ private:
           l2 += phi * (rx * vy[q] - ry * vx[q]);
         }
       }
+#if LBMIX_INTERNAL_AVX512
+      // The lanes' sums, then the cells summed one by one (runs with a periodic image): a fixed
+      // order for a given build, the same for any thread count.
+      p0 = lane_sum(P0) + p0;
+      p1 = lane_sum(P1) + p1;
+      p2 = lane_sum(P2) + p2;
+      l0 = lane_sum(L0) + l0;
+      l1 = lane_sum(L1) + l1;
+      l2 = lane_sum(L2) + l2;
+#endif
       s.internal_p[i] = Eigen::Vector3d(p0, p1, p2);
       s.internal_l[i] = Eigen::Vector3d(l0, l1, l2);
     }
