@@ -29,9 +29,6 @@ void* operator new(std::size_t n) {
     return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
 void* operator new(std::size_t n, std::align_val_t al) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   const std::size_t a = static_cast<std::size_t>(al);
@@ -39,31 +36,17 @@ void* operator new(std::size_t n, std::align_val_t al) {
     return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n, std::align_val_t al) {
-  return operator new(n, al);
-}
+// The array and nothrow forms are the library's, which call these.
 void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
 void operator delete(void* p, std::align_val_t) noexcept {
   std::free(p);
 }
-void operator delete[](void* p, std::align_val_t) noexcept {
+void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
   std::free(p);
 }
 
@@ -120,8 +103,9 @@ TEST(CoupledStep, AllocatesNothingOnceItsBuffersHaveGrown) {
     step.save(w);
     w.commit();
   }
-  // 20 steps: their hard-sphere events and the allocations made inside them.
-  auto run = [&](long long& allocations) {
+  // 20 steps: their hard-sphere events, and the allocations made inside them.
+  long long allocations = 0;
+  auto run = [&] {
     long long events = 0;
     allocations = 0;
     for (int k = 0; k < 20; ++k) {
@@ -132,17 +116,16 @@ TEST(CoupledStep, AllocatesNothingOnceItsBuffersHaveGrown) {
     }
     return events;
   };
-  long long made_first = 0, made = 0;
-  run(made_first);
+  run();
   const std::vector<Eigen::Vector3d> first = state.spheres.position;
   {
     const CheckpointReader r(file);
     load_state(r, state);
     step.load(r);
   }
-  const long long events = run(made);
+  const long long events = run();
   omp_set_num_threads(before);
-  EXPECT_EQ(made, 0) << "allocations in 20 coupled steps that the same step object had run before";
+  EXPECT_EQ(allocations, 0) << "allocations in 20 coupled steps that the same step object had run before";
   EXPECT_GT(events, 10) << "the case is meant to have collisions in the counted steps";
   EXPECT_EQ(first, state.spheres.position) << "the steps after the restore are meant to be the same steps";
 }
