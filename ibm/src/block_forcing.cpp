@@ -476,57 +476,76 @@ void support_runs(const std::array<int, 3>& n, const std::array<bool, 3>& period
     full[a] = periodic[a] && box[2 * a + 1] - box[2 * a] + 1 >= n[a];
   const int nbx = box[1] - box[0] + 1, nby = box[3] - box[2] + 1;
   const double R2 = shape.ball_radius * shape.ball_radius, S2 = shape.surface_radius * shape.surface_radius;
-  for (int z = box[4]; z <= box[5]; ++z) {
+  const double reach = shape.reach;
+  const bool surface = shape.surface_radius > 0.0;
+  const std::size_t plane = std::size_t(n[0]) * std::size_t(n[1]);
+  // The half chords of a plane's rows, kChunk rows at a time in one vector loop (two square roots a
+  // row, whose latency a row-by-row loop waited for), then the rows' runs. Rows without a chord get
+  // h < 0. The wrapped y and z are stepped along with y and z (a modulo is a division).
+  constexpr int kChunk = 32;
+  double hc[kChunk];
+  int wz = wrap(box[4], n[2]);
+  for (int z = box[4]; z <= box[5]; ++z, wz = wz + 1 == n[2] ? 0 : wz + 1) {
     double dz = z - c[2];
     if (full[2])
       dz -= n[2] * std::round(dz / n[2]);
-    const double ez = std::max(0.0, std::abs(dz) - shape.reach);
-    for (int y = box[2]; y <= box[3]; ++y) {
-      double dy = y - c[1];
-      if (full[1])
-        dy -= n[1] * std::round(dy / n[1]);
+    const double ez = std::max(0.0, std::abs(dz) - reach);
+    const std::size_t plane_start = std::size_t(wz) * plane;
+    int wy = wrap(box[2], n[1]) - 1;
+    for (int y0 = box[2]; y0 <= box[3]; y0 += kChunk) {
+      const int m = std::min(kChunk, box[3] - y0 + 1);
       // The half chord: within the ball |dx| <= sqrt(R^2 - dy^2 - dz^2); within the cube sum
       // max(0, |dx| - reach)^2 <= S^2 - ey^2 - ez^2 (ey, ez the row's distances less the reach).
-      double h = -1.0;
-      const double q = R2 - dy * dy - dz * dz;
-      if (q >= 0.0)
-        h = std::sqrt(q);
-      const double ey = std::max(0.0, std::abs(dy) - shape.reach);
-      const double qs = S2 - ey * ey - ez * ez;
-      if (shape.surface_radius > 0.0 && qs >= 0.0)
-        h = std::max(h, shape.reach + std::sqrt(qs));
-      if (h < 0.0)
-        continue;
-      const std::size_t row = std::size_t(wrap(y, n[1])) * std::size_t(n[0]) +
-                              std::size_t(wrap(z, n[2])) * std::size_t(n[0]) * std::size_t(n[1]);
-      const std::uint32_t local_row =
-          std::uint32_t(nbx) * (std::uint32_t(y - box[2]) + std::uint32_t(nby) * std::uint32_t(z - box[4]));
-      // Emits the unwrapped x range [x0, x1] of the box, split where it crosses a periodic x face.
-      auto emit = [&](int x0, int x1) {
-        while (x0 <= x1) {
-          const int gx = periodic[0] ? wrap(x0, n[0]) : x0;
-          const int len = std::min(x1 - x0 + 1, n[0] - gx);
-          out.push_back({row + std::size_t(gx), local_row + std::uint32_t(x0 - box[0]), std::uint32_t(len)});
-          x0 += len;
-        }
-      };
-      int lo = int(std::ceil(c[0] - h)), hi = int(std::floor(c[0] + h));
-      if (lo > hi)
-        continue; // no cell of the row lies within the shape (a chord shorter than a cell)
-      if (!full[0]) {
-        lo = std::max(lo, box[0]);
-        hi = std::min(hi, box[1]);
-        if (lo <= hi)
-          emit(lo, hi);
-      } else if (hi - lo + 1 >= n[0])
-        emit(0, n[0] - 1); // (the box is [0, n) along x)
-      else {
-        const int wl = wrap(lo, n[0]), wh = wrap(hi, n[0]);
-        if (wl <= wh)
-          emit(wl, wh);
-        else { // the chord crosses the face: two pieces, in ascending x
-          emit(0, wh);
-          emit(wl, n[0] - 1);
+#pragma omp simd
+      for (int j = 0; j < m; ++j) {
+        double dy = (y0 + j) - c[1];
+        if (full[1])
+          dy -= n[1] * std::round(dy / n[1]);
+        const double q = R2 - dy * dy - dz * dz;
+        double h = q >= 0.0 ? std::sqrt(std::max(q, 0.0)) : -1.0;
+        const double ey = std::max(0.0, std::abs(dy) - reach);
+        const double qs = S2 - ey * ey - ez * ez;
+        if (surface && qs >= 0.0)
+          h = std::max(h, reach + std::sqrt(std::max(qs, 0.0)));
+        hc[j] = h;
+      }
+      for (int j = 0; j < m; ++j) {
+        const int y = y0 + j;
+        wy = wy + 1 == n[1] ? 0 : wy + 1;
+        const double h = hc[j];
+        if (h < 0.0)
+          continue;
+        const std::size_t row = std::size_t(wy) * std::size_t(n[0]) + plane_start;
+        const std::uint32_t local_row =
+            std::uint32_t(nbx) * (std::uint32_t(y - box[2]) + std::uint32_t(nby) * std::uint32_t(z - box[4]));
+        // Emits the unwrapped x range [x0, x1] of the box, split where it crosses a periodic x face.
+        auto emit = [&](int x0, int x1) {
+          while (x0 <= x1) {
+            const int gx = periodic[0] ? wrap(x0, n[0]) : x0;
+            const int len = std::min(x1 - x0 + 1, n[0] - gx);
+            out.push_back(
+                {row + std::size_t(gx), local_row + std::uint32_t(x0 - box[0]), std::uint32_t(len)});
+            x0 += len;
+          }
+        };
+        int lo = int(std::ceil(c[0] - h)), hi = int(std::floor(c[0] + h));
+        if (lo > hi)
+          continue; // no cell of the row lies within the shape (a chord shorter than a cell)
+        if (!full[0]) {
+          lo = std::max(lo, box[0]);
+          hi = std::min(hi, box[1]);
+          if (lo <= hi)
+            emit(lo, hi);
+        } else if (hi - lo + 1 >= n[0])
+          emit(0, n[0] - 1); // (the box is [0, n) along x)
+        else {
+          const int wl = wrap(lo, n[0]), wh = wrap(hi, n[0]);
+          if (wl <= wh)
+            emit(wl, wh);
+          else { // the chord crosses the face: two pieces, in ascending x
+            emit(0, wh);
+            emit(wl, n[0] - 1);
+          }
         }
       }
     }
