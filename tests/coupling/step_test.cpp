@@ -490,6 +490,117 @@ TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
   EXPECT_NE(a.spheres.velocity[0], Eigen::Vector3d::Zero());
 }
 
+TEST(IbSupports, PlannedInParallelTheSameForAnyNumberOfThreads) {
+  // The planning's parallel paths: the spheres' runs taken by the threads in chunks (20 spheres),
+  // and the other bodies' stencil cells marked by each thread in its slab of planes (a plate of
+  // 80 x 80 markers, more than the 4096 that make that loop parallel), in a 40^3 box periodic in x
+  // and y with walls in z: the plate crosses the periodic y faces and its lowest markers lie within
+  // the kernel's half width of the z- wall (their stencils moved inside by axis_stencil). 1, 2 and
+  // 3 threads, 4 steps: the same mask, runs and other bodies' cells (as a set), and the mask's
+  // support bit exactly on the runs and on every marker's stencil nodes (from axis_stencil itself);
+  // the same force field and motion to the bit.
+  auto c = periodic(40, 0.8);
+  for (const auto f : {lbm::ZMinus, lbm::ZPlus})
+    c.lattice.boundaries.faces[f].type = lbm::FaceType::Wall;
+  c.gravity = {0.0, 0.0, -2e-5};
+  BodyInit plate;
+  plate.name = "plate";
+  for (int i = 0; i < 80; ++i)
+    for (int k = 0; k < 80; ++k)
+      plate.markers.add({0.25 * i - 10.0, 0.0, 0.25 * k - 9.7}, 0.0625);
+  plate.kinematics = BodyKinematics::Rotating;
+  plate.centre = {20.0, 40.6, 10.0}; // (beyond the y+ face: unwrapped coordinates)
+  plate.angular_velocity = {0.0, 0.0, 0.004};
+  // Away from the plate (y 4-32); three whose support boxes (a + 2.5 either side) end on the first
+  // plane of a thread's slab (z = 20 for 2 threads, 13 and 26 for 3), the others at random.
+  std::vector<SphereInit> spheres;
+  for (const double z : {14.6, 7.5, 20.5}) {
+    SphereInit sp;
+    sp.position = {6.0 + 1.1 * z, 8.0 + 0.9 * z, z};
+    sp.radius = sp.input_radius = 2.5;
+    sp.density = 2.0;
+    spheres.push_back(sp);
+  }
+  Lcg uniform{4242};
+  while (spheres.size() < 20) {
+    SphereInit sp;
+    sp.position = {40.0 * uniform(), 4.0 + 28.0 * uniform(), 4.0 + 32.0 * uniform()};
+    sp.radius = sp.input_radius = 2.5;
+    sp.density = 2.0;
+    bool free = true;
+    for (const auto& o : spheres) {
+      Eigen::Vector3d d = sp.position - o.position;
+      for (int a = 0; a < 2; ++a)
+        d[a] -= 40.0 * std::round(d[a] / 40.0);
+      free = free && d.norm() > 6.0;
+    }
+    if (free)
+      spheres.push_back(sp);
+  }
+  const int before = omp_get_max_threads();
+  std::vector<SystemState> states;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    states.push_back(make_state(c, spheres, {plate}));
+    auto step = make_coupled_step(states.back());
+    for (int k = 0; k < 4; ++k)
+      step.advance(states.back());
+    auto& st = states.back();
+    // The support bit where the runs and the markers' stencils say, and nowhere else.
+    std::vector<std::uint8_t> want(st.fluid->cells(), 0);
+    for (const auto& r : st.supports.runs)
+      for (std::uint32_t q = 0; q < r.count; ++q)
+        want[r.cell + q] = 1;
+    const auto n = st.fluid->size();
+    const std::size_t m0 = st.bodies.marker_begin[st.spheres.size()];
+    ASSERT_GE(st.markers.size() - m0, 6400u);
+    const int w = ibm::kernel_width(st.config.kernel);
+    for (std::size_t m = m0; m < st.markers.size(); ++m) {
+      ibm::AxisStencil sx[3];
+      for (int a = 0; a < 3; ++a)
+        sx[a] = ibm::make_axis_stencil(st.config.kernel, st.markers.position[a][m], n[a],
+                                       c.lattice.boundaries.periodic(a));
+      for (int k = 0; k < w; ++k)
+        for (int j = 0; j < w; ++j)
+          for (int i = 0; i < w; ++i)
+            want[st.fluid->index(sx[0].node[i], sx[1].node[j], sx[2].node[k])] = 1;
+    }
+    std::size_t wrong = 0;
+    for (std::size_t i = 0; i < want.size(); ++i)
+      wrong += (st.supports.mask[i] & 1) != want[i];
+    EXPECT_EQ(wrong, 0u) << threads << " threads";
+    auto cells = st.supports.body_cells;
+    std::sort(cells.begin(), cells.end());
+    EXPECT_TRUE(std::adjacent_find(cells.begin(), cells.end()) == cells.end())
+        << threads << " threads: a cell twice";
+  }
+  omp_set_num_threads(before);
+  const auto& a = states[0];
+  double zmin = 1e9;
+  for (std::size_t m = a.bodies.marker_begin[a.spheres.size()]; m < a.markers.size(); ++m)
+    zmin = std::min(zmin, a.markers.position[2][m]);
+  EXPECT_LT(zmin, 0.5); // (stencils at the wall)
+  auto sorted = [](std::vector<std::size_t> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  for (std::size_t t = 1; t < states.size(); ++t) {
+    const auto& b = states[t];
+    const std::string what = std::to_string(t + 1) + " threads";
+    expect_same_state(a, b, what);
+    EXPECT_TRUE(a.supports.mask == b.supports.mask) << what;
+    EXPECT_EQ(a.supports.run_begin, b.supports.run_begin) << what;
+    ASSERT_EQ(a.supports.runs.size(), b.supports.runs.size()) << what;
+    for (std::size_t k = 0; k < a.supports.runs.size(); ++k) {
+      EXPECT_EQ(a.supports.runs[k].cell, b.supports.runs[k].cell) << what << ", run " << k;
+      EXPECT_EQ(a.supports.runs[k].offset, b.supports.runs[k].offset) << what << ", run " << k;
+      EXPECT_EQ(a.supports.runs[k].count, b.supports.runs[k].count) << what << ", run " << k;
+    }
+    EXPECT_EQ(sorted(a.supports.body_cells), sorted(b.supports.body_cells)) << what;
+  }
+  EXPECT_GT(a.supports.body_cells.size(), 1000u);
+}
+
 TEST(SupportRuns, EmitEveryCellOfTheShapeInTheBoxOnceAndNoOtherAlsoWhenTheBoxSpansAPeriodicAxis) {
   // Balls, and balls with the sum of a sphere and a cube (the spheres' supports), in periodic boxes
   // with short axes (support boxes that span a whole axis, clamped to it), centres and radii from a

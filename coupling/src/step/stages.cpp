@@ -96,6 +96,70 @@ void for_slabs(const lbm::Lattice<double>& lat, bool parallel, Fn&& fn) {
   }
 }
 
+// i wrapped into [0, n).
+inline int wrap_index(int i, int n) {
+  const int r = i % n;
+  return r < 0 ? r + n : r;
+}
+
+// A run's mask bytes set to `value`, or OR-ed with `bits`: 32 bytes at a time as one masked
+// AVX-512 access (a run is 1-20 cells); a byte loop instead is six times slower on Zen 5 (its
+// read-modify-write of consecutive bytes: the base tank's 900 000 runs a step took 14 ms to mark).
+inline void fill_run(std::uint8_t* p, std::uint32_t count, std::uint8_t value) {
+#if defined(__AVX512BW__) && defined(__AVX512VL__)
+  const __m256i v = _mm256_set1_epi8(char(value));
+  for (; count >= 32; count -= 32, p += 32)
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v);
+  if (count > 0)
+    _mm256_mask_storeu_epi8(p, __mmask32((1u << count) - 1u), v);
+#else
+  std::memset(p, value, count);
+#endif
+}
+inline void or_run(std::uint8_t* p, std::uint32_t count, std::uint8_t bits) {
+#if defined(__AVX512BW__) && defined(__AVX512VL__)
+  const __m256i v = _mm256_set1_epi8(char(bits));
+  for (; count >= 32; count -= 32, p += 32) {
+    auto* q = reinterpret_cast<__m256i*>(p);
+    _mm256_storeu_si256(q, _mm256_or_si256(_mm256_loadu_si256(q), v));
+  }
+  if (count > 0) {
+    const __mmask32 k = __mmask32((1u << count) - 1u);
+    _mm256_mask_storeu_epi8(p, k, _mm256_or_si256(_mm256_maskz_loadu_epi8(k, p), v));
+  }
+#else
+  for (std::uint32_t k = 0; k < count; ++k)
+    p[k] |= bits;
+#endif
+}
+
+// Calls fn(run) for each of the spheres' runs in the cells [c0, c1) (a slab of whole planes), in
+// their order; the runs of a sphere whose box lies outside the slab's planes are skipped whole.
+template <class Fn>
+void for_runs_in(const lbm::Lattice<double>& lat, const IbSupportCells& sc, std::size_t c0, std::size_t c1,
+                 Fn&& fn) {
+  const auto n = lat.size();
+  const std::size_t plane = std::size_t(n[0]) * std::size_t(n[1]);
+  const long long z0 = (long long)(c0 / plane), z1 = (long long)((c1 + plane - 1) / plane);
+  const bool by_sphere = sc.run_begin.size() == sc.sphere_box.size() + 1;
+  const std::size_t groups = by_sphere ? sc.sphere_box.size() : 1;
+  for (std::size_t i = 0; i < groups; ++i) {
+    const std::size_t k0 = by_sphere ? sc.run_begin[i] : 0,
+                      k1 = by_sphere ? sc.run_begin[i + 1] : sc.runs.size();
+    if (by_sphere) {
+      const auto& b = sc.sphere_box[i];
+      const bool inside = b[4] >= 0 && b[5] < n[2]; // (not across a periodic face)
+      if (inside && (b[5] < z0 || b[4] >= z1))
+        continue;
+    }
+    for (std::size_t k = k0; k < k1; ++k) {
+      const auto& r = sc.runs[k];
+      if (r.cell >= c0 && r.cell < c1)
+        fn(r);
+    }
+  }
+}
+
 // The coming forcing's supports at the bodies' current poses (the other bodies' markers posed
 // here) into sup.next, and the mask moved from the last supports to them: kSupportBit on the coming
 // ones, and, unless they were reset already (a plan not adopted yet: a stage list that runs the
@@ -124,57 +188,65 @@ void plan_supports(SystemState& s) {
   std::uint8_t* mask = sup.mask.data();
   const std::uint8_t old_mark = reset ? kResetBit : 0;
   auto unmark = [&](std::size_t c0, std::size_t c1) {
-    for (const auto& r : marked.runs)
-      if (r.cell >= c0 && r.cell < c1)
-        for (std::uint32_t k = 0; k < r.count; ++k)
-          mask[r.cell + k] = old_mark;
+    for_runs_in(lat, marked, c0, c1,
+                [&](const ibm::BlockRun& r) { fill_run(mask + r.cell, r.count, old_mark); });
     for (const auto idx : marked.body_cells)
       if (idx >= c0 && idx < c1)
         mask[idx] = old_mark;
   };
   if (!reset)
     for_slabs(lat, parallel, unmark);
-  if (sup.thread_runs.size() < std::size_t(threads))
-    sup.thread_runs.resize(std::size_t(threads));
-  std::vector<std::size_t>& counts = sup.thread_counts;
-  counts.assign(std::size_t(threads) + 1, 0);
+  if (sup.thread_scratch.size() < std::size_t(threads))
+    sup.thread_scratch.resize(std::size_t(threads));
   next.run_begin.resize(ns + 1);
   next.run_begin[0] = 0;
+  sup.run_thread.resize(ns);
+  sup.run_local.resize(ns);
+  // The spheres' runs, taken by the threads 16 spheres at a time (their rows vary: spheres at a wall
+  // have fewer), each thread's into its own vector; then placed in sphere order. The same runs for
+  // any thread count.
 #pragma omp parallel if (parallel)
   {
-    const std::size_t t = std::size_t(omp_get_thread_num()), T = std::size_t(omp_get_num_threads());
-    auto& mine = sup.thread_runs[t];
+    const std::size_t t = std::size_t(omp_get_thread_num());
+    auto& mine = sup.thread_scratch[t].runs;
     mine.clear();
-    const std::size_t i0 = ns * t / T, i1 = ns * (t + 1) / T;
-    for (std::size_t i = i0; i < i1; ++i) {
+    // Room for all of the last plan's runs and a quarter more: a thread may take any share of them.
+    const std::size_t room = marked.runs.size() + marked.runs.size() / 4;
+    if (mine.capacity() < room)
+      mine.reserve(room);
+#pragma omp for schedule(dynamic, 16)
+    for (std::size_t i = 0; i < ns; ++i) {
       const std::array<double, 3> c{s.spheres.position[i][0], s.spheres.position[i][1],
                                     s.spheres.position[i][2]};
       const std::array<int, 6> b = support_box(n, periodic, c, s.input_radius[i] + reach);
       next.sphere_box[i] = b;
       next.sphere_ball[i] = {c[0], c[1], c[2], sphere_support_bound(s, i)};
+      const std::size_t local = mine.size();
       support_runs(n, periodic, b, sphere_support(s, i, c), mine);
-      next.run_begin[i + 1] = mine.size(); // local to the thread's runs until joined below
+      sup.run_thread[i] = std::uint32_t(t);
+      sup.run_local[i] = local;
+      next.run_begin[i + 1] = mine.size() - local; // its count until summed below
     }
-    counts[t + 1] = mine.size();
-#pragma omp barrier
 #pragma omp single
     {
-      for (std::size_t k = 0; k < T; ++k)
-        counts[k + 1] += counts[k];
-      next.runs.resize(counts[T]);
+      for (std::size_t i = 0; i < ns; ++i)
+        next.run_begin[i + 1] += next.run_begin[i];
+      next.runs.resize(next.run_begin[ns]);
     }
-    std::copy(mine.begin(), mine.end(), next.runs.begin() + std::ptrdiff_t(counts[t]));
-    for (std::size_t i = i0; i < i1; ++i)
-      next.run_begin[i + 1] += counts[t];
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < ns; ++i) {
+      const auto& from = sup.thread_scratch[sup.run_thread[i]].runs;
+      const auto first = from.begin() + std::ptrdiff_t(sup.run_local[i]);
+      std::copy(first, first + std::ptrdiff_t(next.run_begin[i + 1] - next.run_begin[i]),
+                next.runs.begin() + std::ptrdiff_t(next.run_begin[i]));
+    }
   }
   // The mask: the last supports to reset, then the coming ones; each thread its slab.
   for_slabs(lat, parallel, [&](std::size_t c0, std::size_t c1) {
     if (reset)
       unmark(c0, c1);
-    for (const auto& r : next.runs)
-      if (r.cell >= c0 && r.cell < c1)
-        for (std::uint32_t k = 0; k < r.count; ++k)
-          mask[r.cell + k] |= kSupportBit;
+    for_runs_in(lat, next, c0, c1,
+                [&](const ibm::BlockRun& r) { or_run(mask + r.cell, r.count, kSupportBit); });
   });
   // Other bodies (the impeller): the stencil cells of their markers, posed here (the spheres'
   // markers are posed by the forcing, each right before its own forcing, where they are then read
@@ -186,30 +258,80 @@ void plan_supports(SystemState& s) {
   if (first_other == s.body_count())
     return;
   ibm::pose_markers(s.bodies, s.markers, first_other, s.body_count());
-  const int w = ibm::kernel_width(s.config.kernel);
-  const std::size_t m_end = s.markers.size();
-  // Their box from the stencils' first nodes unwrapped (as a sphere's box: block_forcing.hpp maps a
-  // stencil's nodes from its unwrapped start), clamped as a sphere's (ibm::clamp_box).
-  std::array<int, 6> box{std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
-                         std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
-                         std::numeric_limits<int>::max(), std::numeric_limits<int>::min()};
-  for (std::size_t m = s.bodies.marker_begin[first_other]; m < m_end; ++m) {
-    ibm::AxisStencil st[3];
-    for (int a = 0; a < 3; ++a) {
-      st[a] = ibm::make_axis_stencil(s.config.kernel, s.markers.position[a][m], n[a], periodic[a]);
-      box[std::size_t(2 * a)] = std::min(box[std::size_t(2 * a)], st[a].lo);
-      box[std::size_t(2 * a + 1)] = std::max(box[std::size_t(2 * a + 1)], st[a].lo + w - 1);
+  const ibm::Kernel kernel = s.config.kernel;
+  const int w = ibm::kernel_width(kernel);
+  const double hw = ibm::kernel_half_width(kernel);
+  const std::size_t m_begin = s.bodies.marker_begin[first_other], m_end = s.markers.size();
+  // Each thread marks the stencil cells in its slab of planes (as the spheres' runs above), over all
+  // the markers, into its own list; the lists are then joined in thread order (the cells' order
+  // depends on the thread count; nothing reads it in order: the checkpoint stores them sorted). A
+  // marker's nodes along an axis are those of ibm::axis_stencil: lo = floor(s - h) + 1 and the next
+  // w - 1, wrapped on a periodic axis; where they would leave a wall axis, axis_stencil itself
+  // (which moves them inside).
+  auto axis_nodes = [&](int a, double x, int* node) {
+    const int lo = int(std::floor(x - hw)) + 1;
+    if (periodic[a]) {
+      int i = wrap_index(lo, n[a]);
+      for (int k = 0; k < w; ++k, i = i + 1 == n[a] ? 0 : i + 1)
+        node[k] = i;
+    } else if (lo >= 0 && lo + w <= n[a]) {
+      for (int k = 0; k < w; ++k)
+        node[k] = lo + k;
+    } else {
+      const ibm::AxisStencil st = ibm::make_axis_stencil(kernel, x, n[a], false);
+      for (int k = 0; k < w; ++k)
+        node[k] = st.node[std::size_t(k)];
     }
-    for (int k = 0; k < w; ++k)
-      for (int j = 0; j < w; ++j)
-        for (int i = 0; i < w; ++i) {
-          const std::size_t idx = lat.index(st[0].node[i], st[1].node[j], st[2].node[k]);
-          if (!(mask[idx] & kSupportBit))
-            next.body_cells.push_back(idx);
-          mask[idx] |= kSupportBit | kOtherBit;
+    return lo;
+  };
+  const bool parallel_cells = m_end - m_begin >= 4096 && threads > 1;
+  const std::size_t plane = std::size_t(n[0]) * std::size_t(n[1]);
+  constexpr std::array<int, 6> no_box{std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
+                                      std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
+                                      std::numeric_limits<int>::max(), std::numeric_limits<int>::min()};
+  std::array<int, 6> box = no_box;
+  std::size_t n_threads = 1;
+#pragma omp parallel if (parallel_cells)
+  {
+    const std::size_t t = std::size_t(omp_get_thread_num()), T = std::size_t(omp_get_num_threads());
+    const int z0 = int(std::size_t(n[2]) * t / T), z1 = int(std::size_t(n[2]) * (t + 1) / T);
+    auto& cells = sup.thread_scratch[t].cells;
+    cells.clear();
+    // Their box from the stencils' first nodes unwrapped (as a sphere's box: block_forcing.hpp maps a
+    // stencil's nodes from its unwrapped start), clamped as a sphere's (ibm::clamp_box); the same on
+    // every thread (min and max), kept from thread 0.
+    std::array<int, 6> b = no_box;
+    for (std::size_t m = m_begin; m < m_end; ++m) {
+      int node[3][4];
+      for (int a = 0; a < 3; ++a) {
+        const int lo = axis_nodes(a, s.markers.position[a][m], node[a]);
+        b[std::size_t(2 * a)] = std::min(b[std::size_t(2 * a)], lo);
+        b[std::size_t(2 * a + 1)] = std::max(b[std::size_t(2 * a + 1)], lo + w - 1);
+      }
+      for (int k = 0; k < w; ++k) {
+        if (node[2][k] < z0 || node[2][k] >= z1)
+          continue;
+        for (int j = 0; j < w; ++j) {
+          const std::size_t row =
+              std::size_t(node[2][k]) * plane + std::size_t(node[1][j]) * std::size_t(n[0]);
+          for (int i = 0; i < w; ++i) {
+            const std::size_t idx = row + std::size_t(node[0][i]);
+            if (!(mask[idx] & kSupportBit))
+              cells.push_back(idx);
+            mask[idx] |= kSupportBit | kOtherBit;
+          }
         }
+      }
+    }
+    if (t == 0) {
+      box = b;
+      n_threads = T;
+    }
   }
-  if (m_end > s.bodies.marker_begin[first_other])
+  for (std::size_t t = 0; t < n_threads; ++t)
+    next.body_cells.insert(next.body_cells.end(), sup.thread_scratch[t].cells.begin(),
+                           sup.thread_scratch[t].cells.end());
+  if (m_end > m_begin)
     next.body_box = ibm::clamp_box(n, periodic, box);
 }
 

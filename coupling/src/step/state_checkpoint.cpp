@@ -5,6 +5,7 @@
 
 #include "lbm/d3q19.hpp"
 
+#include <algorithm>
 #include <fmt/format.h>
 #include <span>
 
@@ -91,7 +92,9 @@ void save_state(CheckpointWriter& w, const SystemState& s) {
   for (const auto& b : s.supports.sphere_ball)
     balls.insert(balls.end(), b.begin(), b.end());
   w.write<double>("supports/sphere_ball", balls);
+  // Sorted: their order in memory depends on the thread count (plan_supports), the set does not.
   std::vector<std::uint64_t> cells_marked(s.supports.body_cells.begin(), s.supports.body_cells.end());
+  std::sort(cells_marked.begin(), cells_marked.end());
   w.write<std::uint64_t>("supports/body_cells", cells_marked);
   for (std::size_t c = 0; c < s.contacts.size(); ++c)
     w.write<std::uint8_t>(fmt::format("contacts/{}", c), s.contacts[c].contact.state());

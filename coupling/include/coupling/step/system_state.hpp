@@ -155,9 +155,17 @@ struct IbSupports : IbSupportCells {
   long long planned_step = -1;
   bool next_marked = false; // the mask marks `next` (planned, not adopted yet)
   bool force_reset = false; // the last forcing's force is reset already (bit 2 cleared)
-  // Scratch of the planning (per thread: the runs of its spheres; the threads' offsets).
-  std::vector<std::vector<ibm::BlockRun>> thread_runs;
-  std::vector<std::size_t> thread_counts;
+  // Scratch of the planning: per thread, the runs of the spheres it took and the other bodies' cells
+  // in its slab; per sphere, the thread that took it and where its runs begin there. Each thread's
+  // vectors on a cache line of their own: the threads append to them at once, and vectors side by
+  // side would share the line of their end pointers (false sharing: a third of the runs' time).
+  struct alignas(64) ThreadScratch {
+    std::vector<ibm::BlockRun> runs;
+    std::vector<std::size_t> cells;
+  };
+  std::vector<ThreadScratch> thread_scratch;
+  std::vector<std::uint32_t> run_thread;
+  std::vector<std::size_t> run_local;
 };
 
 // A sphere's support shape, its box and its row runs: ibm::SupportShape, ibm::support_box and
