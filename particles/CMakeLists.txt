@@ -13,4 +13,4 @@ lbmix_add_library(particles
     src/placement.cpp
     src/bed_generator.cpp
     src/benchmark.cpp
-  PUBLIC_DEPS Eigen3::Eigen)
+  PUBLIC_DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -2,6 +2,7 @@
 
 #include "particles/velocity_update.hpp"
 
+#include <omp.h>
 #include <stdexcept>
 
 namespace lbmix::particles {
@@ -68,18 +69,46 @@ void ImplicitLubrication::apply(SphereSet& s, const Box& box, double dt, std::sp
   if (!pairs_ || n < 2)
     return;
   ns_.build(s.position, s.radius, box, resistance_.max_range(s.max_radius()));
-  for (const auto& pr : ns_.pairs()) {
-    const std::size_t i = pr.i, j = pr.j;
-    const Eigen::Vector3d r = s.position[j] + NeighbourSearch::shift(pr, box) - s.position[i];
-    const double d = r.norm();
-    if (!(d > 0.0))
-      continue;
-    const double gap = d - (s.radius[i] + s.radius[j]);
-    if (gap > resistance_.range(s.radius[i], s.radius[j]))
-      continue;
-    const double c = resistance_.coefficient(s.radius[i], s.radius[j], gap);
+  const auto pairs = ns_.pairs();
+  // The pairs' coefficients first, in parallel: they depend on the positions only, which the sweep
+  // does not change (the velocities it does change come after); each thread with its own copy of
+  // the resistance, whose table cache grows as it meets radii (the same tables on every copy). The
+  // base tank's 59 000 pairs within range took 7-9 ms a step on one thread.
+  const int threads = omp_get_max_threads();
+  const bool parallel = pairs.size() >= 4096 && threads > 1;
+  if (parallel && thread_resistance_.size() + 1 < std::size_t(threads))
+    thread_resistance_.resize(std::size_t(threads) - 1, resistance_);
+  pair_coefficient_.resize(pairs.size());
+  auto gap_of = [&](const NeighbourPair& pr, Eigen::Vector3d& r, double& d) {
+    r = s.position[pr.j] + NeighbourSearch::shift(pr, box) - s.position[pr.i];
+    d = r.norm();
+    return d - (s.radius[pr.i] + s.radius[pr.j]);
+  };
+#pragma omp parallel if (parallel)
+  {
+    const int t = omp_get_thread_num();
+    NearContactResistance& res = t == 0 ? resistance_ : thread_resistance_[std::size_t(t) - 1];
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto& pr = pairs[k];
+      Eigen::Vector3d r;
+      double d = 0.0;
+      const double gap = gap_of(pr, r, d);
+      double c = 0.0;
+      if (d > 0.0 && !(gap > res.range(s.radius[pr.i], s.radius[pr.j])))
+        c = res.coefficient(s.radius[pr.i], s.radius[pr.j], gap);
+      pair_coefficient_[k] = c;
+    }
+  }
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const double c = pair_coefficient_[k];
     if (c == 0.0)
       continue;
+    const auto& pr = pairs[k];
+    const std::size_t i = pr.i, j = pr.j;
+    Eigen::Vector3d r;
+    double d = 0.0;
+    gap_of(pr, r, d);
     ++stats_.pair_contacts;
     const Eigen::Vector3d nrm = r / d;
     const double inv_i = s.mobile[i] ? 1.0 / mass(i) : 0.0, inv_j = s.mobile[j] ? 1.0 / mass(j) : 0.0;

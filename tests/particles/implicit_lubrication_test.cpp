@@ -1,5 +1,5 @@
 // Backward-Euler lubrication (implicit_lubrication.hpp) and the near-contact resistance models
-// (near_contact.hpp) against closed forms.
+// (near_contact.hpp) against closed forms; the same bits on any number of threads.
 #include "particles/implicit_lubrication.hpp"
 
 #include "particles/lubrication.hpp"
@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <omp.h>
 #include <vector>
 
 namespace lp = lbmix::particles;
@@ -227,4 +228,59 @@ TEST(NearContact, PaperModelIsEquation4) {
   EXPECT_EQ(r.coefficient(6.0, 7.0, 0.3), lp::lubrication_magnitude(0.003, 6.0, 7.0, 0.3, 1.0, 1.2, 1.2e-3));
   EXPECT_EQ(r.coefficient(6.0, 7.0, 1.21), 0.0);
   EXPECT_DOUBLE_EQ(r.range(6.0, 7.0), 1.2);
+}
+
+TEST(ImplicitLubrication, TheSameBitsOnAnyNumberOfThreads) {
+  // The pairs' coefficients are computed in parallel (from 4096 listed pairs on), the sweep stays
+  // serial: 1000 spheres of radii 3 and 2.5 at random in a box periodic in x and y with walls in z
+  // (the exact model at nu = 0.003: more than 10 000 pairs in range), three sweeps on 1, 2 and 3
+  // threads: the same velocities, forces and counts to the bit.
+  const double L = 80.0;
+  lp::Box box = lp::Box::walls(Vector3d::Zero(), Vector3d::Constant(L));
+  box.periodic[0] = box.periodic[1] = true;
+  std::uint64_t seed = 5;
+  auto uniform = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return double(seed >> 11) * 0x1.0p-53;
+  };
+  lp::SphereSet start;
+  while (start.size() < 1000) {
+    const double a = start.size() % 3 ? 3.0 : 2.5;
+    const Vector3d x(L * uniform(), L * uniform(), a + (L - 2 * a) * uniform());
+    bool free = true;
+    for (std::size_t j = 0; j < start.size() && free; ++j) {
+      Vector3d d = x - start.position[j];
+      for (int k = 0; k < 2; ++k)
+        d[k] -= L * std::round(d[k] / L);
+      free = d.norm() > a + start.radius[j] + 0.01;
+    }
+    if (free)
+      start.add(x, a, 2.5, 0, 0.02 * Vector3d(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5));
+  }
+  const int before = omp_get_max_threads();
+  std::vector<lp::SphereSet> sets;
+  std::vector<std::vector<Vector3d>> forces;
+  std::vector<lp::ImplicitLubricationStats> stats;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    lp::ImplicitLubrication lub(exact(0.003));
+    sets.push_back(start);
+    forces.emplace_back(start.size(), Vector3d::Zero());
+    for (int sweep = 0; sweep < 3; ++sweep)
+      lub.apply(sets.back(), box, 1.0, forces.back());
+    stats.push_back(lub.stats());
+  }
+  omp_set_num_threads(before);
+  EXPECT_GT(stats[0].pair_contacts, 4096u);
+  EXPECT_GT(stats[0].wall_contacts, 0u);
+  for (std::size_t t = 1; t < sets.size(); ++t) {
+    EXPECT_EQ(stats[t].pair_contacts, stats[0].pair_contacts);
+    EXPECT_EQ(stats[t].wall_contacts, stats[0].wall_contacts);
+    EXPECT_EQ(stats[t].max_explicit_number, stats[0].max_explicit_number);
+    for (std::size_t i = 0; i < start.size(); ++i) {
+      ASSERT_EQ(sets[t].velocity[i], sets[0].velocity[i]) << t + 1 << " threads, sphere " << i;
+      ASSERT_EQ(forces[t][i], forces[0][i]) << t + 1 << " threads, sphere " << i;
+    }
+    EXPECT_NE(sets[t].velocity[0], start.velocity[0]);
+  }
 }

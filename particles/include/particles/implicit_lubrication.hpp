@@ -26,8 +26,10 @@
 // sphere in index order (axes x, y, z, lower face then upper), then the sphere pairs in the order of
 // the cell-list search (i < j, a deterministic serial traversal), each pair using the velocities
 // left by the ones before (a Gauss-Seidel-like operator splitting, first order in dt like the rest
-// of the step). The sweep is serial, so the result does not depend on the thread count. For a sphere
-// alone against a wall it is the exact backward-Euler update (decay u/(1 + c dt/m)).
+// of the step). The sweep is serial, so the result does not depend on the thread count (the pairs'
+// coefficients, which depend on the positions only, are computed before it, in parallel from 4096
+// listed pairs on). For a sphere alone against a wall it is the exact backward-Euler update (decay
+// u/(1 + c dt/m)).
 //
 // Where in the step: after the explicit velocity update (gravity, hydrodynamic force), before the
 // motion with collisions. Gravity and the fluid push a resting sphere onto its neighbour or the
@@ -47,6 +49,7 @@
 #include <Eigen/Core>
 
 #include <span>
+#include <vector>
 
 namespace lbmix::particles {
 
@@ -70,6 +73,8 @@ private:
   NearContactResistance resistance_;
   bool pairs_;
   NeighbourSearch ns_;
+  std::vector<NearContactResistance> thread_resistance_; // threads 1, 2, ...: copies (their tables)
+  std::vector<double> pair_coefficient_;                 // per listed pair (scratch)
   ImplicitLubricationStats stats_;
 };
 
