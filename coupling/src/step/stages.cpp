@@ -102,9 +102,10 @@ inline int wrap_index(int i, int n) {
   return r < 0 ? r + n : r;
 }
 
-// A run's mask bytes set to `value`, or OR-ed with `bits`: 32 bytes at a time as one masked
-// AVX-512 access (a run is 1-20 cells); a byte loop instead is six times slower on Zen 5 (its
-// read-modify-write of consecutive bytes: the base tank's 900 000 runs a step took 14 ms to mark).
+// A run's mask bytes set to `value`, or OR-ed with `bits`: 32 bytes at a time, the last (or only:
+// a sphere's runs are 1-20 cells) as one masked AVX-512 access; a byte loop instead is six times
+// slower on Zen 5 (its read-modify-writes of consecutive bytes: the base tank's 900 000 runs a step
+// took 15 ms to mark).
 inline void fill_run(std::uint8_t* p, std::uint32_t count, std::uint8_t value) {
 #if defined(__AVX512BW__) && defined(__AVX512VL__)
   const __m256i v = _mm256_set1_epi8(char(value));
@@ -202,9 +203,8 @@ void plan_supports(SystemState& s) {
   next.run_begin[0] = 0;
   sup.run_thread.resize(ns);
   sup.run_local.resize(ns);
-  // The spheres' runs, taken by the threads 16 spheres at a time (their rows vary: spheres at a wall
-  // have fewer), each thread's into its own vector; then placed in sphere order. The same runs for
-  // any thread count.
+  // The spheres' runs, taken 16 spheres at a time by whichever thread is free, each thread's into its
+  // own vector; then placed in sphere order. The same runs for any thread count.
 #pragma omp parallel if (parallel)
   {
     const std::size_t t = std::size_t(omp_get_thread_num());
