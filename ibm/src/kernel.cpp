@@ -1,5 +1,6 @@
 #include "ibm/kernel.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -68,6 +69,28 @@ AxisStencil make_axis_stencil(Kernel k, double s, int n, bool periodic) {
     return axis_stencil<Kernel::Cosine4>(s, n, periodic);
   }
   throw std::invalid_argument("ibm kernel: invalid enumerator");
+}
+
+int axis_stencil_nodes(Kernel k, double s, int n, bool periodic, int* node) {
+  return dispatch(k, [&](auto t) {
+    using T = decltype(t);
+    const int lo = static_cast<int>(std::floor(s - T::half_width)) + 1;
+    if (periodic) {
+      int i = lo % n;
+      if (i < 0)
+        i += n;
+      for (int j = 0; j < T::width; ++j, i = i + 1 == n ? 0 : i + 1)
+        node[j] = i;
+    } else if (lo >= 0 && lo + T::width <= n) {
+      for (int j = 0; j < T::width; ++j)
+        node[j] = lo + j;
+    } else {
+      const AxisStencil st = make_axis_stencil(k, s, n, false);
+      for (int j = 0; j < T::width; ++j)
+        node[j] = st.node[std::size_t(j)];
+    }
+    return lo;
+  });
 }
 
 } // namespace lbmix::ibm

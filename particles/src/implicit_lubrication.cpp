@@ -79,10 +79,9 @@ void ImplicitLubrication::apply(SphereSet& s, const Box& box, double dt, std::sp
   if (parallel && thread_resistance_.size() + 1 < std::size_t(threads))
     thread_resistance_.resize(std::size_t(threads) - 1, resistance_);
   pair_coefficient_.resize(pairs.size());
-  auto gap_of = [&](const NeighbourPair& pr, Eigen::Vector3d& r, double& d) {
-    r = s.position[pr.j] + NeighbourSearch::shift(pr, box) - s.position[pr.i];
-    d = r.norm();
-    return d - (s.radius[pr.i] + s.radius[pr.j]);
+  // The arm from i to j (both passes compute it alike: the same bits).
+  auto arm = [&](const NeighbourPair& pr) -> Eigen::Vector3d {
+    return s.position[pr.j] + NeighbourSearch::shift(pr, box) - s.position[pr.i];
   };
 #pragma omp parallel if (parallel)
   {
@@ -91,9 +90,7 @@ void ImplicitLubrication::apply(SphereSet& s, const Box& box, double dt, std::sp
 #pragma omp for schedule(static)
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const auto& pr = pairs[k];
-      Eigen::Vector3d r;
-      double d = 0.0;
-      const double gap = gap_of(pr, r, d);
+      const double d = arm(pr).norm(), gap = d - (s.radius[pr.i] + s.radius[pr.j]);
       double c = 0.0;
       if (d > 0.0 && !(gap > res.range(s.radius[pr.i], s.radius[pr.j])))
         c = res.coefficient(s.radius[pr.i], s.radius[pr.j], gap);
@@ -106,9 +103,8 @@ void ImplicitLubrication::apply(SphereSet& s, const Box& box, double dt, std::sp
       continue;
     const auto& pr = pairs[k];
     const std::size_t i = pr.i, j = pr.j;
-    Eigen::Vector3d r;
-    double d = 0.0;
-    gap_of(pr, r, d);
+    const Eigen::Vector3d r = arm(pr);
+    const double d = r.norm();
     ++stats_.pair_contacts;
     const Eigen::Vector3d nrm = r / d;
     const double inv_i = s.mobile[i] ? 1.0 / mass(i) : 0.0, inv_j = s.mobile[j] ? 1.0 / mass(j) : 0.0;

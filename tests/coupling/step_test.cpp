@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <omp.h>
@@ -42,6 +43,20 @@ struct Lcg {
     return double(seed >> 11) * 0x1.0p-53;
   }
 };
+
+// The distance from x to the nearest of `spheres`' centres, by the minimum image along the first
+// `periodic_axes` axes of a cubic box of side L (infinity without spheres).
+double nearest(const std::vector<SphereInit>& spheres, const Eigen::Vector3d& x, double L,
+               int periodic_axes) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& o : spheres) {
+    Eigen::Vector3d d = x - o.position;
+    for (int a = 0; a < periodic_axes; ++a)
+      d[a] -= L * std::round(d[a] / L);
+    best = std::min(best, d.norm());
+  }
+  return best;
+}
 
 // A rod of 9 markers 4 long along y about (12, 12, 12), rotating about z at `omega`.
 BodyInit rotating_paddle(double omega) {
@@ -454,14 +469,7 @@ TEST(IbForcing, OverlappingSupportsGiveTheSameBitsOnAnyNumberOfThreads) {
     sp.position = {64.0 * uniform(), 64.0 * uniform(), 64.0 * uniform()};
     sp.radius = sp.input_radius = 3.0;
     sp.density = 2.0;
-    bool free = true;
-    for (const auto& o : spheres) {
-      Eigen::Vector3d d = sp.position - o.position;
-      for (int a = 0; a < 3; ++a)
-        d[a] -= 64.0 * std::round(d[a] / 64.0);
-      free = free && d.norm() > 7.0;
-    }
-    if (free)
+    if (nearest(spheres, sp.position, 64.0, 3) > 7.0)
       spheres.push_back(sp);
   }
   int close = 0;
@@ -527,14 +535,7 @@ TEST(IbSupports, PlannedInParallelTheSameForAnyNumberOfThreads) {
     sp.position = {40.0 * uniform(), 4.0 + 28.0 * uniform(), 4.0 + 32.0 * uniform()};
     sp.radius = sp.input_radius = 2.5;
     sp.density = 2.0;
-    bool free = true;
-    for (const auto& o : spheres) {
-      Eigen::Vector3d d = sp.position - o.position;
-      for (int a = 0; a < 2; ++a)
-        d[a] -= 40.0 * std::round(d[a] / 40.0);
-      free = free && d.norm() > 6.0;
-    }
-    if (free)
+    if (nearest(spheres, sp.position, 40.0, 2) > 6.0)
       spheres.push_back(sp);
   }
   const int before = omp_get_max_threads();

@@ -176,6 +176,24 @@ TEST(Kernel, PeriodicStencilsWrap) {
   }
 }
 
+TEST(Kernel, StencilNodesAreAxisStencilsNodes) {
+  // axis_stencil_nodes against axis_stencil: markers on a grid of 1/16 cells (node positions and
+  // half-way points included) from 3 cells before an axis to 3 beyond it, axes of 1 to 12 nodes,
+  // periodic and with walls (nodes dropped and moved inside), every kernel.
+  for (Kernel k : all_kernels)
+    for (int n = 1; n <= 12; ++n)
+      for (bool periodic : {false, true})
+        for (int q = -48; q <= 16 * (n + 3); ++q) {
+          const double s = q / 16.0;
+          const AxisStencil st = make_axis_stencil(k, s, n, periodic);
+          int node[4] = {-1, -1, -1, -1};
+          EXPECT_EQ(axis_stencil_nodes(k, s, n, periodic, node), st.lo) << kernel_name(k) << " s " << s;
+          for (int j = 0; j < kernel_width(k); ++j)
+            EXPECT_EQ(node[j], st.node[std::size_t(j)])
+                << kernel_name(k) << " s " << s << " n " << n << (periodic ? " periodic" : " walls");
+        }
+}
+
 TEST(Kernel, ParseNames) {
   for (Kernel k : all_kernels)
     EXPECT_EQ(parse_kernel(kernel_name(k)), k);

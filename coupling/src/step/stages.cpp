@@ -96,12 +96,6 @@ void for_slabs(const lbm::Lattice<double>& lat, bool parallel, Fn&& fn) {
   }
 }
 
-// i wrapped into [0, n).
-inline int wrap_index(int i, int n) {
-  const int r = i % n;
-  return r < 0 ? r + n : r;
-}
-
 // A run's mask bytes set to `value`, or OR-ed with `bits`: 32 bytes at a time, the last (or only:
 // a sphere's runs are 1-20 cells) as one masked AVX-512 access; a byte loop instead is six times
 // slower on Zen 5 (its read-modify-writes of consecutive bytes: the base tank's 900 000 runs a step
@@ -136,24 +130,20 @@ inline void or_run(std::uint8_t* p, std::uint32_t count, std::uint8_t bits) {
 
 // Calls fn(run) for each of the spheres' runs in the cells [c0, c1) (a slab of whole planes), in
 // their order; the runs of a sphere whose box lies outside the slab's planes are skipped whole.
+// (run_begin holds the spheres' ranges wherever they have runs: plan_supports and the checkpoint's
+// restore set both.)
 template <class Fn>
 void for_runs_in(const lbm::Lattice<double>& lat, const IbSupportCells& sc, std::size_t c0, std::size_t c1,
                  Fn&& fn) {
   const auto n = lat.size();
   const std::size_t plane = std::size_t(n[0]) * std::size_t(n[1]);
   const long long z0 = (long long)(c0 / plane), z1 = (long long)((c1 + plane - 1) / plane);
-  const bool by_sphere = sc.run_begin.size() == sc.sphere_box.size() + 1;
-  const std::size_t groups = by_sphere ? sc.sphere_box.size() : 1;
-  for (std::size_t i = 0; i < groups; ++i) {
-    const std::size_t k0 = by_sphere ? sc.run_begin[i] : 0,
-                      k1 = by_sphere ? sc.run_begin[i + 1] : sc.runs.size();
-    if (by_sphere) {
-      const auto& b = sc.sphere_box[i];
-      const bool inside = b[4] >= 0 && b[5] < n[2]; // (not across a periodic face)
-      if (inside && (b[5] < z0 || b[4] >= z1))
-        continue;
-    }
-    for (std::size_t k = k0; k < k1; ++k) {
+  for (std::size_t i = 0; i < sc.sphere_box.size(); ++i) {
+    const auto& b = sc.sphere_box[i];
+    const bool inside = b[4] >= 0 && b[5] < n[2]; // (not across a periodic face)
+    if (inside && (b[5] < z0 || b[4] >= z1))
+      continue;
+    for (std::size_t k = sc.run_begin[i]; k < sc.run_begin[i + 1]; ++k) {
       const auto& r = sc.runs[k];
       if (r.cell >= c0 && r.cell < c1)
         fn(r);
@@ -260,30 +250,11 @@ void plan_supports(SystemState& s) {
   ibm::pose_markers(s.bodies, s.markers, first_other, s.body_count());
   const ibm::Kernel kernel = s.config.kernel;
   const int w = ibm::kernel_width(kernel);
-  const double hw = ibm::kernel_half_width(kernel);
   const std::size_t m_begin = s.bodies.marker_begin[first_other], m_end = s.markers.size();
   // Each thread marks the stencil cells in its slab of planes (as the spheres' runs above), over all
   // the markers, into its own list; the lists are then joined in thread order (the cells' order
-  // depends on the thread count; nothing reads it in order: the checkpoint stores them sorted). A
-  // marker's nodes along an axis are those of ibm::axis_stencil: lo = floor(s - h) + 1 and the next
-  // w - 1, wrapped on a periodic axis; where they would leave a wall axis, axis_stencil itself
-  // (which moves them inside).
-  auto axis_nodes = [&](int a, double x, int* node) {
-    const int lo = int(std::floor(x - hw)) + 1;
-    if (periodic[a]) {
-      int i = wrap_index(lo, n[a]);
-      for (int k = 0; k < w; ++k, i = i + 1 == n[a] ? 0 : i + 1)
-        node[k] = i;
-    } else if (lo >= 0 && lo + w <= n[a]) {
-      for (int k = 0; k < w; ++k)
-        node[k] = lo + k;
-    } else {
-      const ibm::AxisStencil st = ibm::make_axis_stencil(kernel, x, n[a], false);
-      for (int k = 0; k < w; ++k)
-        node[k] = st.node[std::size_t(k)];
-    }
-    return lo;
-  };
+  // depends on the thread count; nothing reads it in order: the checkpoint stores them sorted), from
+  // the nodes of the markers' stencils (ibm::axis_stencil_nodes).
   const bool parallel_cells = m_end - m_begin >= 4096 && threads > 1;
   const std::size_t plane = std::size_t(n[0]) * std::size_t(n[1]);
   constexpr std::array<int, 6> no_box{std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
@@ -304,7 +275,7 @@ void plan_supports(SystemState& s) {
     for (std::size_t m = m_begin; m < m_end; ++m) {
       int node[3][4];
       for (int a = 0; a < 3; ++a) {
-        const int lo = axis_nodes(a, s.markers.position[a][m], node[a]);
+        const int lo = ibm::axis_stencil_nodes(kernel, s.markers.position[a][m], n[a], periodic[a], node[a]);
         b[std::size_t(2 * a)] = std::min(b[std::size_t(2 * a)], lo);
         b[std::size_t(2 * a + 1)] = std::max(b[std::size_t(2 * a + 1)], lo + w - 1);
       }

@@ -201,4 +201,10 @@ inline AxisStencil axis_stencil(double s, int n, bool periodic) {
 // Runtime-dispatched form of axis_stencil, for tests and setup code (not for hot loops).
 AxisStencil make_axis_stencil(Kernel k, double s, int n, bool periodic);
 
+// The nodes of axis_stencil(s, n, periodic) into node[0 .. width), and its `lo`, without the
+// weights: lo .. lo + width - 1, wrapped on a periodic axis; axis_stencil itself where a node would
+// leave a wall axis (the one case in which it moves them). For code that needs the cells a
+// transfer touches (the coupling's supports), not its weights.
+int axis_stencil_nodes(Kernel k, double s, int n, bool periodic, int* node);
+
 } // namespace lbmix::ibm
