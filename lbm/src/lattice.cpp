@@ -117,7 +117,22 @@ Geometry make_geometry(const LatticeConfig& cfg, std::size_t stride) {
   return g;
 }
 
-template <class Real, class Op, bool Force, bool StoreU, bool Shift>
+// Whether a link pattern writes population i to the location it reads population opposite(i) from,
+// for every i, without wall terms: true of the local step and of the neighbour step's interior and
+// periodic links (the AA pattern's cell reads and writes one location per array), not of the
+// bounce-back links. Such a pattern's writes are addressed through the reads' offsets
+// (collide_cells' Paired): 19 pointers a cell instead of 38, fewer of them reloaded from the stack
+// in the vector loop (the same locations: the same bits).
+inline bool is_paired(const std::ptrdiff_t (&so)[Q], const std::ptrdiff_t (&wo)[Q], bool shift) {
+  if (shift)
+    return false;
+  for (int i = 0; i < Q; ++i)
+    if (wo[i] != so[d3q19::opposite[i]])
+      return false;
+  return true;
+}
+
+template <class Real, class Op, bool Force, bool StoreU, bool Shift, bool Paired>
 inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
                           const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
                           std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
@@ -136,8 +151,8 @@ inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&s
 template <class Real, class Op, bool Force, bool StoreU>
 LBMIX_KERNEL_INLINE void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
                                          const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], bool shift,
-                                         std::ptrdiff_t x0, std::ptrdiff_t x1, const Real* fx, const Real* fy,
-                                         const Real* fz, Real* ux, Real* uy, Real* uz,
+                                         bool paired, std::ptrdiff_t x0, std::ptrdiff_t x1, const Real* fx,
+                                         const Real* fy, const Real* fz, Real* ux, Real* uy, Real* uz,
                                          const detail::CollisionParams<Real>& p, std::ptrdiff_t prefetch,
                                          detail::RowLanes<Real>* rest = nullptr) {
   // Four cache lines of cells at a time; before each, the lines `prefetch` elements ahead in the 19
@@ -170,17 +185,23 @@ LBMIX_KERNEL_INLINE void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q],
         }
       }
     if (shift)
-      collide_cells<Real, Op, Force, StoreU, true>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz, p);
+      collide_cells<Real, Op, Force, StoreU, true, false>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz,
+                                                          p);
+    else if (paired)
+      collide_cells<Real, Op, Force, StoreU, false, true>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz,
+                                                          p);
     else
-      collide_cells<Real, Op, Force, StoreU, false>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz, p);
+      collide_cells<Real, Op, Force, StoreU, false, false>(f, so, sa, wo, wa, xc, xe, fx, fy, fz, ux, uy, uz,
+                                                           p);
   }
 }
 
-template <class Real, class Op, bool Force, bool StoreU, bool Shift>
+template <class Real, class Op, bool Force, bool StoreU, bool Shift, bool Paired>
 inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&sa)[Q],
                           const std::ptrdiff_t (&wo)[Q], const Real (&wa)[Q], std::ptrdiff_t x0,
                           std::ptrdiff_t x1, const Real* fx, const Real* fy, const Real* fz, Real* ux,
                           Real* uy, Real* uz, const detail::CollisionParams<Real>& p) {
+  static_assert(!(Shift && Paired));
 #pragma omp simd
   for (std::ptrdiff_t x = x0; x < x1; ++x) {
     Real g[Q];
@@ -201,8 +222,12 @@ inline void collide_cells(Real* f, const std::ptrdiff_t (&so)[Q], const Real (&s
       uz[x] = w;
     }
 #pragma GCC unroll 19
-    for (int i = 0; i < Q; ++i)
-      f[wo[i] + x] = Shift ? g[i] + wa[i] : g[i];
+    for (int i = 0; i < Q; ++i) {
+      if constexpr (Paired)
+        f[so[d3q19::opposite[i]] + x] = g[i];
+      else
+        f[wo[i] + x] = Shift ? g[i] + wa[i] : g[i];
+    }
   }
 }
 
@@ -244,6 +269,7 @@ Lattice<Real>::Lattice(const LatticeConfig& cfg) : cfg_(cfg) {
         l.write_add[i] = Real(w.add);
         l.shift = l.shift || r.add != 0.0 || w.add != 0.0;
       }
+      l.paired = is_paired(l.read, l.write, l.shift);
     }
   }
 }
@@ -348,8 +374,9 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     rest.template run<Force, StoreU>(
         f + row, rfx, rfy, rfz, rux, ruy, ruz,
         [&](Real* g, const Real* gx, const Real* gy, const Real* gz, Real* gu, Real* gv, Real* gw) {
-          collide_cells<Real, Op, Force, StoreU, false>(g, block_links, no_terms, block_links, no_terms, 0,
-                                                        RowRest::width, gx, gy, gz, gu, gv, gw, params);
+          collide_cells<Real, Op, Force, StoreU, false, false>(g, block_links, no_terms, block_links,
+                                                               no_terms, 0, RowRest::width, gx, gy, gz, gu,
+                                                               gv, gw, params);
         });
   };
   // The local step (even time) of cells [c0, c0 + count): a cell reads slot i and writes slot
@@ -364,6 +391,8 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     local_read[i] = std::ptrdiff_t(i * stride_);
     local_write[i] = std::ptrdiff_t(d3q19::opposite[i] * stride_);
   }
+  const bool local_paired =
+      is_paired(local_read, local_write, false); // true: slot i written from opposite(i)
   // The force and velocity lines from cell c on (null where the step has none).
   struct Lines {
     const Real *fx, *fy, *fz;
@@ -380,8 +409,9 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     const std::ptrdiff_t xa = std::min<std::ptrdiff_t>(count, (w - c0 % w) % w);
     if (xa > 0)
       rest.add(local_read, no_terms, local_write, no_terms, false, 0, int(xa));
-    collide_segment<Real, Op, Force, StoreU>(f + c0, local_read, no_terms, local_write, no_terms, false, xa,
-                                             count, cfx, cfy, cfz, cux, cuy, cuz, params, prefetch, &rest);
+    collide_segment<Real, Op, Force, StoreU>(f + c0, local_read, no_terms, local_write, no_terms, false,
+                                             local_paired, xa, count, cfx, cfy, cfz, cux, cuy, cuz, params,
+                                             prefetch, &rest);
     run_rest(rest, c0, cfx, cfy, cfz, cux, cuy, cuz);
   };
   auto row_step = [&](int y, int z) {
@@ -405,8 +435,8 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
       RowRest rest;
       for (int k = 0; k < 3; ++k)
         collide_segment<Real, Op, Force, StoreU>(f + row, t[k].read, t[k].read_add, t[k].write,
-                                                 t[k].write_add, t[k].shift, x0[k], x1[k], rfx, rfy, rfz, rux,
-                                                 ruy, ruz, params, prefetch, &rest);
+                                                 t[k].write_add, t[k].shift, t[k].paired, x0[k], x1[k], rfx,
+                                                 rfy, rfz, rux, ruy, ruz, params, prefetch, &rest);
       run_rest(rest, row, rfx, rfy, rfz, rux, ruy, ruz);
       return;
     }
@@ -421,8 +451,8 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
         wa[i] = Real(w.add);
         shift = shift || r.add != 0.0 || w.add != 0.0;
       }
-      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, shift, x0, x1, rfx, rfy, rfz, rux,
-                                               ruy, ruz, params, prefetch);
+      collide_segment<Real, Op, Force, StoreU>(f + row, so, sa, wo, wa, shift, is_paired(so, wo, shift), x0,
+                                               x1, rfx, rfy, rfz, rux, ruy, ruz, params, prefetch);
     };
     if (nx <= 2) {
       for (int x = 0; x < nx; ++x)

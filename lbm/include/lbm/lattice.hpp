@@ -151,6 +151,9 @@ private:
     std::ptrdiff_t read[d3q19::Q], write[d3q19::Q];
     Real read_add[d3q19::Q], write_add[d3q19::Q];
     bool shift = false; // any wall term (a moving wall's link)
+    // write[i] == read[opposite(i)] for every i (no wall terms): each array's one location is
+    // addressed through the reads' offsets alone (collide_segment)
+    bool paired = false;
   };
   std::vector<CellLinks> links_;
   // The classes of row (y, z): the first of its three (x first, interior, last) in links_.
