@@ -1,6 +1,5 @@
 #include "ibm/kernel.hpp"
 
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -74,11 +73,9 @@ AxisStencil make_axis_stencil(Kernel k, double s, int n, bool periodic) {
 int axis_stencil_nodes(Kernel k, double s, int n, bool periodic, int* node) {
   return dispatch(k, [&](auto t) {
     using T = decltype(t);
-    const int lo = static_cast<int>(std::floor(s - T::half_width)) + 1;
+    const int lo = stencil_lo(s, T::half_width);
     if (periodic) {
-      int i = lo % n;
-      if (i < 0)
-        i += n;
+      int i = wrap_node(lo, n);
       for (int j = 0; j < T::width; ++j, i = i + 1 == n ? 0 : i + 1)
         node[j] = i;
     } else if (lo >= 0 && lo + T::width <= n) {

@@ -90,16 +90,32 @@ LBMIX_KERNEL_INLINE void moments_of_pairs(Real f0, const Real (&s)[kPairs], cons
   }
 }
 
+// The pairs' sums s_p = f_i + f_{i+1} and differences d_p = f_i - f_{i+1}, i = 2p + 1.
 template <class Real, class Get>
-LBMIX_KERNEL_INLINE void moment_sums_of(Get&& f, Real& rho, Real& jx, Real& jy, Real& jz) {
-  Real s[kPairs], d[kPairs];
+LBMIX_KERNEL_INLINE void pair_sums_of(Get&& f, Real (&s)[kPairs], Real (&d)[kPairs]) {
 #pragma GCC unroll 9
   for (int p = 0; p < kPairs; ++p) {
     const Real a = f(2 * p + 1), b = f(2 * p + 2);
     s[p] = a + b;
     d[p] = a - b;
   }
+}
+
+template <class Real, class Get>
+LBMIX_KERNEL_INLINE void moment_sums_of(Get&& f, Real& rho, Real& jx, Real& jy, Real& jz) {
+  Real s[kPairs], d[kPairs];
+  pair_sums_of<Real>(f, s, d);
   moments_of_pairs(f(0), s, d, rho, jx, jy, jz);
+}
+
+// The velocity with the half-force shift, u = (j + F/2)/rho.
+template <class Real>
+LBMIX_KERNEL_INLINE void shifted_velocity(Real rho, Real jx, Real jy, Real jz, Real Fx, Real Fy, Real Fz,
+                                          Real& ux, Real& uy, Real& uz) {
+  const Real inv = Real(1) / rho;
+  ux = (jx + Real(0.5) * Fx) * inv;
+  uy = (jy + Real(0.5) * Fy) * inv;
+  uz = (jz + Real(0.5) * Fz) * inv;
 }
 template <class Real>
 LBMIX_KERNEL_INLINE void moment_sums(const Real (&f)[Q], Real& rho, Real& jx, Real& jy, Real& jz) {
@@ -113,10 +129,7 @@ LBMIX_KERNEL_INLINE void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, 
                                  Real& uz) {
   Real jx, jy, jz;
   moment_sums(f, rho, jx, jy, jz);
-  const Real inv = Real(1) / rho;
-  ux = (jx + Real(0.5) * Fx) * inv;
-  uy = (jy + Real(0.5) * Fy) * inv;
-  uz = (jz + Real(0.5) * Fz) * inv;
+  shifted_velocity(rho, jx, jy, jz, Fx, Fy, Fz, ux, uy, uz);
 }
 
 // TRT (Ginzburg 2008) with Guo forcing split into its even and odd parts; BGK is the special case
@@ -135,27 +148,20 @@ LBMIX_KERNEL_INLINE void moments(const Real (&f)[Q], Real Fx, Real Fy, Real Fz, 
 // operator in about 12 operations a pair with a force and 10 without (the pair's sum and difference
 // included), where the form above, f_i and f_j relaxed towards their equilibria, takes about 26 and
 // 19; and the populations are not needed once summed (18 values fewer live across the kernel, which
-// spilled registers). The step with a force field ran at the core's instruction rate, not at the
-// memory's: this form took 8 % off it on 2 threads and 11 % on 1 (152^3, double; 7 % off the step
-// without a force on 1 thread, and nothing on 2, which is bound by memory). Its values differ from
-// the form above by round-off.
+// spilled registers). The step with a force field was not bound by memory there: this form took 8 % off it on
+// 2 threads and 11 % on 1 (152^3, double; 7 % off the step without a force on 1 thread, and nothing on 2,
+// which is bound by memory). Its values differ from the form above by round-off.
 struct Trt {
   template <class Real, bool Force>
   static LBMIX_KERNEL_INLINE void collide(Real (&f)[Q], Real Fx, Real Fy, Real Fz,
                                           const CollisionParams<Real>& p, Real& rho, Real& ux, Real& uy,
                                           Real& uz) {
     Real s[kPairs], d[kPairs];
-#pragma GCC unroll 9
-    for (int k = 0; k < kPairs; ++k) {
-      s[k] = f[2 * k + 1] + f[2 * k + 2];
-      d[k] = f[2 * k + 1] - f[2 * k + 2];
-    }
+    pair_sums_of<Real>(
+        [&](int i) __attribute__((always_inline)) { return f[i]; }, s, d);
     Real jx, jy, jz;
     moments_of_pairs(f[0], s, d, rho, jx, jy, jz);
-    const Real inv = Real(1) / rho;
-    ux = (jx + Real(0.5) * Fx) * inv;
-    uy = (jy + Real(0.5) * Fy) * inv;
-    uz = (jz + Real(0.5) * Fz) * inv;
+    shifted_velocity(rho, jx, jy, jz, Fx, Fy, Fz, ux, uy, uz);
     const Real wp = p.omega_plus, wm = p.omega_minus;
     const Real usq15 = Real(1.5) * (ux * ux + uy * uy + uz * uz);
     const Real fp = Real(1) - Real(0.5) * wp, fm = Real(1) - Real(0.5) * wm;

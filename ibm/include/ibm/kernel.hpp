@@ -153,6 +153,16 @@ struct AxisStencil {
   int lo = 0;
 };
 
+// The first stencil node of a marker at coordinate s (in units of h): floor(s - h) + 1 for a
+// kernel of half width h (unwrapped, unclamped); and a node index i wrapped into [0, n).
+inline int stencil_lo(double s, double half_width) {
+  return static_cast<int>(std::floor(s - half_width)) + 1;
+}
+inline int wrap_node(int i, int n) {
+  const int r = i % n;
+  return r < 0 ? r + n : r;
+}
+
 // Stencil of a marker at coordinate s (in units of h, i.e. position/spacing) along an axis of n
 // nodes. Pre: n ≥ 1, s finite. Post: Σw = 1 (to round-off); on a periodic axis the nodes are
 // wrapped; on a wall axis nodes outside [0, n) carry weight 0 and the rest are renormalised, but
@@ -163,7 +173,7 @@ template <Kernel K>
 inline AxisStencil axis_stencil(double s, int n, bool periodic) {
   constexpr int W = KernelTraits<K>::width;
   AxisStencil st;
-  st.lo = static_cast<int>(std::floor(s - KernelTraits<K>::half_width)) + 1;
+  st.lo = stencil_lo(s, KernelTraits<K>::half_width);
   KernelTraits<K>::weights(s, st.lo, st.w.data());
   bool dropped = false;
   double sum = 0.0;
@@ -172,9 +182,7 @@ inline AxisStencil axis_stencil(double s, int n, bool periodic) {
     double w = st.w[k];
     int node = i;
     if (periodic) {
-      node = i % n;
-      if (node < 0)
-        node += n;
+      node = wrap_node(i, n);
     } else if (i < 0 || i >= n) {
       dropped = dropped || w != 0.0;
       w = 0.0;
