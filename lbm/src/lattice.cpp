@@ -520,7 +520,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
     }
     if (sample)
       sample_all(!even, sample->mask, sample->bits, sample->force_weight, &sample->force, nullptr,
-                 velocity_[0].data(), velocity_[1].data(), velocity_[2].data());
+                 velocity_[0].data(), velocity_[1].data(), velocity_[2].data(), sample->whole_chunks);
     return;
   }
   // A step touches the planes z - 1 .. z + 1 of a cell (the odd step reads and writes the
@@ -535,7 +535,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   auto sample_plane = [&](int z) {
     for (int y = 0; y < ny; ++y)
       sample_row(y, z, even_after, sample->mask, sample->bits, sample->force_weight, &sample->force, nullptr,
-                 vx, vy, vz);
+                 vx, vy, vz, sample->whole_chunks);
   };
   // Blocks of planes of equal work, the work of a plane taken from the time it took in the last
   // sampled steps (a running mean): sampled cells cost more than others, and how much more
@@ -670,12 +670,12 @@ void Lattice<Real>::compute_macroscopic(Real* rho, Real* ux, Real* uy, Real* uz,
 template <class Real>
 void Lattice<Real>::sample_all(bool even, const std::uint8_t* mask, std::uint8_t bits, double force_weight,
                                const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy,
-                               Real* uz) const {
+                               Real* uz, bool whole_chunks) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
 #pragma omp parallel for collapse(2) schedule(static) if (n_ > 32768)
   for (int z = 0; z < nz; ++z)
     for (int y = 0; y < ny; ++y)
-      sample_row(y, z, even, mask, bits, force_weight, const_force, rho, ux, uy, uz);
+      sample_row(y, z, even, mask, bits, force_weight, const_force, rho, ux, uy, uz, whole_chunks);
 }
 
 namespace {
@@ -699,7 +699,7 @@ struct Cells8<float> {
 template <class Real>
 void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask, std::uint8_t bits,
                                double force_weight, const std::array<double, 3>* const_force, Real* rho,
-                               Real* ux, Real* uy, Real* uz) const {
+                               Real* ux, Real* uy, Real* uz, bool whole_chunks) const {
   const int ny = cfg_.size[1], nz = cfg_.size[2];
   const Real extra = Real(force_weight - 0.5);
   const bool force = cfg_.with_force || const_force;
@@ -828,6 +828,16 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       fz = load8(force_[2].data() + idx);
     }
     const auto u = velocity_of(r, jx, jy, jz, fx, fy, fz);
+    if (whole_chunks) {
+      // Every cell of the chunk (VelocitySample::whole_chunks): no load of the old values, whose
+      // lines the blend below waits for where the array is not in cache.
+      if (rho)
+        std::memcpy(rho + idx, &r, sizeof r);
+      std::memcpy(ux + idx, &u[0], sizeof r);
+      std::memcpy(uy + idx, &u[1], sizeof r);
+      std::memcpy(uz + idx, &u[2], sizeof r);
+      return;
+    }
     M8 keep;
     for (int k = 0; k < 8; ++k)
       keep[k] = (m[k] & bits) ? I(-1) : I(0);
@@ -864,7 +874,8 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   // Rows of at least 8 cells with the links of their interior: in chunks of 8 consecutive cells,
   // every chunk that holds a sampled cell computed whole as one vector of cells (per cell the sums
   // and the operations of the span, so the same bits), its sampled cells stored (the others keep
-  // their values); the last chunk ends at the row's last such cell, overlapping the one before
+  // their values; with whole_chunks all stored); the last chunk ends at the row's last such cell,
+  // overlapping the one before
   // (whose cells it computes again, to the same values). At odd time the x face cells after.
   const std::size_t lo_all = even ? 0 : 1, hi_all = even ? nx_ : nx_ - 1;
   if ((interior_row || links) && hi_all >= lo_all + 8) {

@@ -1,8 +1,10 @@
 // Lattice::step(VelocitySample): the velocity at the masked cells, sampled inside the step plane by
 // plane, must be bit for bit what step() followed by the masked compute_macroscopic gives, for both
 // parities, walls and periodic faces, the fused path (blocks of planes per thread) and the fallback
-// (too few planes), on one and two threads; cells outside the mask keep their velocity. With a reset
-// mask the step consumes the force where the reset bit is set, the same bits as a reset after it.
+// (too few planes), on one and two threads; cells outside the mask keep their velocity, or, with
+// whole_chunks, either keep it or hold their own (that of the whole field with the sample's force).
+// With a reset mask the step consumes the force where the reset bit is set, the same bits as a
+// reset after it.
 #include "lbm/lattice.hpp"
 
 #include <gtest/gtest.h>
@@ -62,32 +64,57 @@ std::vector<std::uint8_t> random_mask(const std::array<int, 3>& n, std::uint32_t
   return mask;
 }
 
-void expect_same_sample(const Case& c, int threads, int steps) {
+void expect_same_sample(const Case& c, int threads, int steps, bool whole_chunks = false) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
   Lattice<double> fused(c.cfg), reference(c.cfg);
   prepare(fused, c, 7);
   prepare(reference, c, 7);
-  const Lattice<double>::VelocitySample sample{c.mask.data(), c.force, 1.0};
+  Lattice<double>::VelocitySample sample{c.mask.data(), c.force, 1.0};
+  sample.whole_chunks = whole_chunks;
+  const std::vector<std::uint8_t> all(fused.cells(), 1);
+  std::vector<double> own[3], saved_force[3];
   for (int s = 0; s < steps; ++s) {
     for (int a = 0; a < 3; ++a)
       for (std::size_t idx = 0; idx < fused.cells(); ++idx)
         fused.velocity(a)[idx] = reference.velocity(a)[idx] = -7.0; // a sentinel off the mask
     fused.step(sample);
     reference.step();
+    if (whole_chunks) {
+      // Every cell's own velocity with the sample's force: the values whole chunks may store off
+      // the mask.
+      for (int a = 0; a < 3; ++a) {
+        own[a].assign(fused.cells(), 0.0);
+        saved_force[a].assign(reference.force(a), reference.force(a) + fused.cells());
+      }
+      reference.fill_force(c.force);
+      reference.compute_macroscopic(nullptr, own[0].data(), own[1].data(), own[2].data(), all.data(), 1.0);
+      for (int a = 0; a < 3; ++a)
+        std::copy(saved_force[a].begin(), saved_force[a].end(), reference.force(a));
+    }
     reference.compute_macroscopic(nullptr, reference.velocity(0), reference.velocity(1),
                                   reference.velocity(2), c.mask.data(), 1.0);
-    std::size_t off_mask_touched = 0, differ = 0;
+    std::size_t off_mask_touched = 0, off_mask_wrong = 0, differ = 0;
     for (int a = 0; a < 3; ++a)
       for (std::size_t idx = 0; idx < fused.cells(); ++idx) {
         const double x = fused.velocity(a)[idx], y = reference.velocity(a)[idx];
-        if (std::memcmp(&x, &y, sizeof x) != 0)
-          ++differ;
-        if (!c.mask[idx] && x != -7.0)
+        if (c.mask[idx]) {
+          if (std::memcmp(&x, &y, sizeof x) != 0)
+            ++differ;
+        } else if (x != -7.0) {
           ++off_mask_touched;
+          if (whole_chunks && std::memcmp(&x, &own[a][idx], sizeof x) != 0)
+            ++off_mask_wrong;
+        }
       }
     EXPECT_EQ(differ, 0u) << "step " << s << ", " << threads << " threads";
-    EXPECT_EQ(off_mask_touched, 0u) << "step " << s;
+    if (whole_chunks) {
+      EXPECT_EQ(off_mask_wrong, 0u) << "step " << s;
+      if (s == 0) {
+        EXPECT_GT(off_mask_touched, 0u) << "the chunks were stored whole";
+      }
+    } else
+      EXPECT_EQ(off_mask_touched, 0u) << "step " << s;
     for (int slot = 0; slot < d3q19::Q; ++slot)
       ASSERT_EQ(std::memcmp(fused.storage(slot), reference.storage(slot), fused.cells() * sizeof(double)), 0)
           << "populations differ after step " << s;
@@ -115,20 +142,26 @@ Case make_case(std::array<int, 3> n, bool walls) {
 // 40 x 36 x 26 = 37 440 cells: above the lattice's threshold for threads, so the fused path.
 TEST(VelocitySample, FusedEqualsStepThenMaskedMomentsPeriodic) {
   const Case c = make_case({40, 36, 26}, false);
-  expect_same_sample(c, 1, 3);
-  expect_same_sample(c, 2, 3);
+  for (const bool whole : {false, true}) {
+    expect_same_sample(c, 1, 3, whole);
+    expect_same_sample(c, 2, 3, whole);
+  }
 }
 
 TEST(VelocitySample, FusedEqualsStepThenMaskedMomentsWalls) {
   const Case c = make_case({40, 36, 26}, true);
-  expect_same_sample(c, 2, 3);
-  expect_same_sample(c, 3, 2); // blocks of 8 and 9 planes
+  for (const bool whole : {false, true}) {
+    expect_same_sample(c, 2, 3, whole);
+    expect_same_sample(c, 3, 2, whole); // blocks of 8 and 9 planes
+  }
 }
 
 // Few planes for the threads (fallback) and a small lattice (one thread).
 TEST(VelocitySample, FallbackPathsAgree) {
-  expect_same_sample(make_case({120, 60, 6}, true), 2, 2);
-  expect_same_sample(make_case({12, 10, 9}, false), 2, 2);
+  for (const bool whole : {false, true}) {
+    expect_same_sample(make_case({120, 60, 6}, true), 2, 2, whole);
+    expect_same_sample(make_case({12, 10, 9}, false), 2, 2, whole);
+  }
 }
 
 // The step with `reset`: the populations and the sample of a step with the force as it was (the

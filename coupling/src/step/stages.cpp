@@ -356,7 +356,9 @@ public:
     // force to the body force: the velocity the collision after this step produces (stages.hpp).
     plan_supports(s);
     auto& mask = s.supports.mask;
-    s.fluid->step({mask.data(), s.config.body_force, 1.0, kSupportBit, mask.data()});
+    // whole_chunks: the velocity array is u*'s scratch, read at the supports only (the outputs
+    // compute the whole field afresh).
+    s.fluid->step({mask.data(), s.config.body_force, 1.0, kSupportBit, mask.data(), true});
     s.supports.force_reset = s.fluid->config().with_force; // the step reset the last force
   }
 

@@ -68,6 +68,14 @@ public:
   // force density to `force` once the collision there has used it, and clears the bit (each row
   // right after its collision, while its lines are in cache). The bits are the same as those of
   // step(sample) and then that reset.
+  //
+  // With `whole_chunks` the cells that are not sampled may be written too: a row's sampled cells
+  // are computed in chunks of 8 consecutive cells, and each chunk's velocity is stored whole, the
+  // cells outside the selection with their own velocity (the value compute_macroscopic gives them,
+  // with F = `force`), instead of reading the old values back to keep them: for a caller that reads
+  // the velocity at the sampled cells only, where the velocity array is not in cache (the coupling's
+  // u*; its fluid stage 0.25 ms less a step in the dense box). Only the cells of the sampled cells'
+  // rows are written, by the thread that steps the row.
   static constexpr std::uint8_t kResetBit = 2;
   struct VelocitySample {
     const std::uint8_t* mask = nullptr;
@@ -75,6 +83,7 @@ public:
     double force_weight = 0.5;
     std::uint8_t bits = 0xFF;
     std::uint8_t* reset = nullptr;
+    bool whole_chunks = false;
   };
   void step(const VelocitySample& sample);
 
@@ -134,12 +143,14 @@ private:
   void populations_at(std::size_t idx, Real (&f)[d3q19::Q], bool even) const;
   // sample_row over every row, in parallel.
   void sample_all(bool even, const std::uint8_t* mask, std::uint8_t bits, double force_weight,
-                  const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
+                  const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz,
+                  bool whole_chunks = false) const;
   // The masked velocity of compute_macroscopic over row (y, z) (the cells whose mask byte has one
   // of `bits`), at parity `even`, with the force density of the field (const_force null) or the
-  // constant *const_force.
+  // constant *const_force; with whole_chunks, VelocitySample::whole_chunks' stores.
   void sample_row(int y, int z, bool even, const std::uint8_t* mask, std::uint8_t bits, double force_weight,
-                  const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz) const;
+                  const std::array<double, 3>* const_force, Real* rho, Real* ux, Real* uy, Real* uz,
+                  bool whole_chunks = false) const;
 
   LatticeConfig cfg_;
   std::size_t nx_, ny_, nz_, n_;
