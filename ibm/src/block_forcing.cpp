@@ -143,15 +143,21 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
         for (int k = 0; k < W; ++k)
           wa[k] = s.wv[(std::size_t(a) * W + std::size_t(k)) * count + l];
       }
+      // On a wall axis axis_stencil's own nodes: they are lo + k but where it moved them (a marker
+      // whose stencil lies wholly beyond the wall forces the wall's node with weight 1).
+      int wall_node[W];
+      const bool own_nodes = !done && !periodic[a];
       if (!done) {
         const AxisStencil st = axis_stencil<K>(m.position[a][first + l] * inv_h, grid_n[a], periodic[a]);
         lo = st.lo;
-        for (int k = 0; k < W; ++k)
+        for (int k = 0; k < W; ++k) {
           wa[k] = st.w[k];
+          wall_node[k] = st.node[k];
+        }
       }
       const bool full = periodic[a] && b.n[a] == grid_n[a];
       for (int k = 0; k < W; ++k) {
-        int li = lo + k - b.lo[a];
+        int li = (own_nodes ? wall_node[k] : lo + k) - b.lo[a];
         if (full)
           li = wrap(lo + k, grid_n[a]) - b.lo[a];
         else if (li < 0 || li >= b.n[a]) {

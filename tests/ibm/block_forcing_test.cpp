@@ -104,6 +104,18 @@ TEST(BlockForcing, EqualsTheGlobalForcingAtXWallsAndInACorner) {
   }
 }
 
+// Markers beyond a wall (an input radius larger than the hydrodynamic one lets a sphere's markers
+// cross it): those whose stencil lies wholly beyond it force the wall's node with weight 1
+// (axis_stencil), in the block as on the grid; the sphere's centre 2.5 cells from the walls, its
+// markers up to 3.5 cells beyond them, in x (the stencils' rows) and z.
+TEST(BlockForcing, EqualsTheGlobalForcingWithMarkersBeyondAWall) {
+  for (Kernel k : {Kernel::Roma3, Kernel::Peskin4, Kernel::Linear2, Kernel::Cosine4}) {
+    compare({{30, 30, 30}, {true, true, false}, {15.2, 14.6, 2.5}, 6.0}, k);
+    compare({{30, 30, 30}, {false, true, true}, {27.0, 14.6, 15.1}, 6.0}, k);
+    compare({{30, 30, 30}, {false, false, false}, {2.4, 14.6, 26.6}, 6.0}, k);
+  }
+}
+
 TEST(BlockForcing, EqualsTheGlobalForcingWhenTheBlockSpansAPeriodicAxis) {
   compare({{14, 30, 30}, {true, true, true}, {3.1, 14.2, 15.5}, 4.5}, Kernel::Roma3);
 }
