@@ -59,6 +59,34 @@ TEST(OutputFolder, RefusesNonEmptyAndOverwriteKeepsTheEarlierRunAside) {
     f.discard_previous();
     EXPECT_FALSE(std::filesystem::exists(out / "previous_run"));
   }
+  // Two runs with overwrite that do not complete, one after the other: previous_run/ keeps the last
+  // complete results (the first unfinished run's files are replaced by the second's, not moved over
+  // them); a completed run removes it.
+  std::ofstream(out / "run.h5") << "complete result";
+  {
+    const auto f = OutputFolder::create(out, true);
+    EXPECT_EQ(slurp(out / "previous_run" / "run.h5"), "complete result");
+    std::ofstream(out / "run.h5") << "unfinished 1";
+    std::ofstream(out / "checkpoint.h5") << "unfinished 1";
+  } // dies before discard_previous()
+  {
+    const auto f = OutputFolder::create(out, true);
+    EXPECT_TRUE(f.reused());
+    EXPECT_EQ(slurp(out / "previous_run" / "run.h5"), "complete result");
+    EXPECT_FALSE(std::filesystem::exists(out / "previous_run" / "checkpoint.h5"));
+    EXPECT_FALSE(std::filesystem::exists(out / "run.h5"));
+    EXPECT_FALSE(std::filesystem::exists(out / "checkpoint.h5"));
+    EXPECT_EQ(slurp(out / "notes.txt"), "my notes");
+    std::ofstream(out / "run.h5") << "unfinished 2";
+  }
+  {
+    const auto f = OutputFolder::create(out, true);
+    EXPECT_EQ(slurp(out / "previous_run" / "run.h5"), "complete result");
+    std::ofstream(out / "run.h5") << "complete 3";
+    f.discard_previous();
+  }
+  EXPECT_FALSE(std::filesystem::exists(out / "previous_run"));
+  EXPECT_EQ(slurp(out / "run.h5"), "complete 3");
   // A regular file in the way is refused even with overwrite.
   std::ofstream(dir.path() / "file") << "x";
   EXPECT_THROW((void)OutputFolder::create(dir.path() / "file", true), InputError);

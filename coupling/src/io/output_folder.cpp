@@ -113,8 +113,19 @@ OutputFolder OutputFolder::create(const fs::path& path, bool overwrite) {
     for (const auto& e : fs::directory_iterator(path))
       if (is_run_file(e.path()))
         run_files.push_back(e.path());
-    if (!run_files.empty()) {
-      fs::remove_all(prev, ec); // results of a run the user already chose to replace
+    if (!run_files.empty() && fs::is_directory(prev, ec)) {
+      // previous_run/ is still there: the run that moved it aside did not complete (a completed
+      // run removes it), so it holds the last complete results and the files beside it are that
+      // unfinished run's, which this run replaces. Two failed --overwrite runs in a row kept only
+      // the second's files (the first replaced by the second, the complete results by the first).
+      for (const auto& f : run_files) {
+        fs::remove_all(f, ec);
+        if (ec)
+          throw InputError(
+              fmt::format("cannot remove '{}' (an unfinished run's): {}", f.string(), ec.message()));
+      }
+      moved = true;
+    } else if (!run_files.empty()) {
       fs::create_directories(prev, ec);
       if (ec)
         throw InputError(fmt::format("cannot create '{}': {}", prev.string(), ec.message()));

@@ -4,7 +4,9 @@
 // - An existing non-empty folder is refused unless the user says --overwrite (InputError, exit 2,
 //   nothing touched). With --overwrite the earlier run's files are not deleted or truncated: they
 //   are moved into previous_run/ and removed only once the new run has completed
-//   (discard_previous), so a new run that dies leaves the old results intact beside it. Files the
+//   (discard_previous), so a new run that dies leaves the old results intact beside it. Where
+//   previous_run/ is still there (the last run here was such a run), it is kept and the unfinished
+//   run's files beside it are replaced: nothing complete is lost until a run completes. Files the
 //   run does not write (a user's notes, plots) stay where they are.
 // - A folder is locked while a run writes it (an flock on .lbmix.lock, released by the kernel when
 //   the process ends, even by SIGKILL): a second run into the same folder is refused with the pid
