@@ -155,6 +155,9 @@ TEST(Restart, TwoNStepsEqualNStepsCheckpointResumeNSteps) {
   const auto lub = f.read<double>("/spheres/0000000120/lubrication_force");
   EXPECT_NE(lub[3 * 3 + 2], 0.0); // sphere 3: under the dropped one, on the floor
   expect_same_output(dir.path() / "straight", dir.path() / "split");
+  // config.toml holds the continuation's case (steps raised to 120), as run.h5's attribute does.
+  EXPECT_EQ(slurp(dir.path() / "split" / "config.toml"), slurp(dir.path() / "straight" / "config.toml"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "split" / ".config.toml.tmp"));
 }
 
 TEST(Restart, ResumedRunRefusesAnotherCase) {

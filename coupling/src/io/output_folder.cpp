@@ -32,8 +32,8 @@ struct OutputFolder::Lock {
 bool OutputFolder::is_run_file(const fs::path& name) {
   const std::string n = name.filename().string();
   return n == "run.h5" || n == ".run.h5.shadow" || n == ".run.h5.previous" || n == "summary.json" ||
-         n == "config.toml" || n == "checkpoint.h5" || n == "fields" || n == "run.xdmf" ||
-         (name.extension() == ".xdmf");
+         n == "config.toml" || n == ".config.toml.tmp" || n == "checkpoint.h5" || n == "fields" ||
+         n == "run.xdmf" || (name.extension() == ".xdmf");
 }
 
 namespace {

@@ -111,6 +111,25 @@ void complete_case(CaseConfig& c, std::ostream* log) {
   }
 }
 
+namespace {
+// config.toml: the resolved case, written beside and renamed over the old one (a run killed
+// meanwhile leaves the old file or the new one, never a part).
+void write_config(const OutputFolder& folder, const std::string& resolved_toml) {
+  const auto path = folder.file("config.toml"), tmp = folder.file(".config.toml.tmp");
+  {
+    std::ofstream cfg(tmp);
+    cfg << resolved_toml;
+    cfg.close();
+    if (!cfg)
+      throw OutputError(fmt::format("cannot write {}", tmp.string()));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    throw OutputError(fmt::format("cannot write {}: {}", path.string(), ec.message()));
+}
+} // namespace
+
 RunFolder open_run_folder(const std::filesystem::path& dir, bool resume, bool overwrite,
                           const std::string& identity, const std::string& resolved_toml, long long steps,
                           std::optional<Units> units,
@@ -125,16 +144,14 @@ RunFolder open_run_folder(const std::filesystem::path& dir, bool resume, bool ov
     if (ck_step > steps)
       throw InputError(beyond(ck_step));
     rf.out = RunOutput::resume(*rf.folder, units, ck_step);
-    rf.out->set_attribute("/", "config", resolved_toml); // the continuation's case (its steps may be raised)
+    // The continuation's case (its steps may be raised), in run.h5 and in config.toml: a later
+    // --resume from config.toml then carries on to the same target.
+    rf.out->set_attribute("/", "config", resolved_toml);
+    write_config(*rf.folder, resolved_toml);
     return rf;
   }
   rf.folder.emplace(OutputFolder::create(dir, overwrite));
-  {
-    std::ofstream cfg(rf.folder->file("config.toml"));
-    cfg << resolved_toml;
-    if (!cfg)
-      throw OutputError(fmt::format("cannot write {}", rf.folder->file("config.toml").string()));
-  }
+  write_config(*rf.folder, resolved_toml);
   rf.out = RunOutput::create(*rf.folder, units, attributes);
   return rf;
 }
