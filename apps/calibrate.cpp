@@ -5,6 +5,8 @@
 #include "coupling/scenarios/calibration.hpp"
 #include "subcommands.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <fmt/format.h>
 #include <iostream>
 #include <omp.h>
@@ -36,7 +38,8 @@ void register_calibrate(CLI::App& app, Action& action) {
   c->add_option("--radius", o.radius, "Target hydrodynamic radius A [lattice spacings]")
       ->capture_default_str();
   c->add_option("--nu", o.nu, "Kinematic viscosity [lattice units], tau = 3 nu + 1/2")->capture_default_str();
-  c->add_option("--box", o.box, "Periodic box edge N [cells]; 0: 4 A rounded (chi = 2A/N = 0.5)")
+  c->add_option("--box", o.box,
+                "Periodic box edge N [cells]; 0: 4 A rounded (chi = 2A/N = 0.5), at least 2 A + 4 and 8")
       ->capture_default_str();
   add_method_options(c, o.collision, o.kernel);
   c->add_option("--marker-spacing", o.spacing, "IB marker spacing [lattice spacings]")->capture_default_str();
@@ -58,9 +61,30 @@ void register_calibrate(CLI::App& app, Action& action) {
       if (!(o.radius >= 2.0 && o.radius <= 40.0))
         throw coupling::InputError(
             fmt::format("--radius = {}; accepted: [2, 40] lattice spacings", o.radius));
+      // A box fits a sphere of radius A where 2A < box - 4 (calibrate); the default boxes are
+      // raised to the smallest such (for A = 2: 9 cells, not 4A = 8).
+      const int fit = int(std::floor(2 * o.radius)) + 5;
+      auto fitting = [&](double edge) { return std::max({int(std::lround(edge)), fit, 8}); };
+      if (o.box != 0 && !(o.box >= std::max(8, fit) && o.box <= 512))
+        throw coupling::InputError(
+            fmt::format("--box = {}; accepted: 0 (the default, {} cells here) or {} to "
+                        "512 cells for --radius {} (2 A < box - 4)",
+                        o.box, fitting(4 * o.radius), std::max(8, fit), o.radius));
+      if (!(o.reynolds > 0.0 && o.reynolds <= 1.0))
+        throw coupling::InputError(fmt::format(
+            "--reynolds = {}; accepted: (0, 1] (a creeping flow: the drag is Stokes' only for Re << 1)",
+            o.reynolds));
+      if (!(o.tolerance > 0.0 && o.tolerance <= 1e-2))
+        throw coupling::InputError(
+            fmt::format("--tolerance = {}; accepted: (0, 0.01] (relative change of U)", o.tolerance));
+      if (!(o.spacing >= 0.1 && o.spacing <= 2.0))
+        throw coupling::InputError(
+            fmt::format("--marker-spacing = {}; accepted: [0.1, 2] lattice spacings", o.spacing));
+      if (!(o.iterations >= 1 && o.iterations <= 50))
+        throw coupling::InputError(fmt::format("--ib-iterations = {}; accepted: 1 to 50", o.iterations));
       coupling::CalibrationConfig cfg;
       cfg.target_radius = o.radius;
-      cfg.run.box = o.box > 0 ? o.box : int(std::lround(4 * o.radius));
+      cfg.run.box = o.box > 0 ? o.box : fitting(4 * o.radius);
       cfg.run.nu = o.nu;
       cfg.run.collision = lbm::collision_from_string(o.collision);
       cfg.run.kernel = ibm::parse_kernel(o.kernel);
@@ -70,8 +94,11 @@ void register_calibrate(CLI::App& app, Action& action) {
       cfg.run.tolerance = o.tolerance;
       cfg.run.input_radius = 0;
       cfg.run.log = &std::cout;
-      if (!o.no_check)
-        cfg.check_boxes = {int(std::lround(3 * o.radius)), int(std::lround(5 * o.radius))};
+      if (!o.no_check) {
+        cfg.check_boxes = {fitting(3 * o.radius), fitting(5 * o.radius)};
+        if (cfg.check_boxes[0] == cfg.check_boxes[1])
+          cfg.check_boxes.pop_back();
+      }
       fmt::print("lbmix calibrate: A = {}, nu = {} (tau = {:.5f}), box {}, {}, kernel {}\n", o.radius, o.nu,
                  lbm::tau_from_viscosity(o.nu), cfg.run.box, o.collision, o.kernel);
       const auto r = coupling::calibrate(cfg);

@@ -5,6 +5,7 @@
 #include "coupling/step/system_state.hpp"
 #include "subcommands.hpp"
 
+#include <cmath>
 #include <fmt/format.h>
 #include <iostream>
 #include <omp.h>
@@ -71,6 +72,17 @@ void register_settle(CLI::App& app, Action& action) {
         throw coupling::InputError(fmt::format("--restitution = {}; accepted: [0, 1]", o.cfg.restitution));
       if (!(o.cfg.friction >= 0))
         throw coupling::InputError(fmt::format("--friction = {}; accepted: >= 0", o.cfg.friction));
+      if (!(o.cfg.tau_max > 0.5 && o.cfg.tau_max <= 30.0))
+        throw coupling::InputError(fmt::format("--tau-max = {}; accepted: (0.5, 30]", o.cfg.tau_max));
+      if (!(o.cfg.end_time_s >= 0.0 && std::isfinite(o.cfg.end_time_s)))
+        throw coupling::InputError(
+            fmt::format("--end-time = {} s; accepted: > 0, or 0 (the case default)", o.cfg.end_time_s));
+      if (!(o.cfg.forcing_iterations >= 1 && o.cfg.forcing_iterations <= 50))
+        throw coupling::InputError(
+            fmt::format("--ib-iterations = {}; accepted: 1 to 50", o.cfg.forcing_iterations));
+      if (o.cfg.radius_offset && !(*o.cfg.radius_offset > -2.0 && *o.cfg.radius_offset < 2.0))
+        throw coupling::InputError(
+            fmt::format("--radius-offset = {} cells; accepted: (-2, 2)", *o.cfg.radius_offset));
       if (o.input_radius > 0)
         o.cfg.input_radius = o.input_radius;
       o.cfg.collision = lbm::collision_from_string(o.collision);

@@ -57,6 +57,11 @@ if(TARGET lbmix AND LBMIX_PYTHON)
   # and the drag in boxes 3A and 5A must follow Sangani-Acrivos within 3 %: at 4 cells per radius
   # the IB surface is resolved by a few cells only, so the cross-box consistency of one a_g is
   # looser than the 2 % the full case (a = 6) must meet.
+  # Bad command-line input: exit 2 at once with a message naming the option and its accepted range
+  # (each case in the script; none may start a computation).
+  add_test(NAME cli_bad_input_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh
+                                            $<TARGET_FILE:lbmix> ${VAL_OUT}/cli_bad_input)
+  set_tests_properties(cli_bad_input_quick PROPERTIES LABELS validation-quick TIMEOUT 300)
   lbmix_validation(calibrate_quick validation-quick
     RUN calibrate --radius 4 --nu 0.05
     CHECK "hydrodynamic_radius >= 3.99" "hydrodynamic_radius <= 4.01" "sa_drag_rel_error_max <= 0.03")

@@ -249,6 +249,18 @@ struct BadCase {
 
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
+// One mistake, one message: a value out of range or a missing key is not reported again by the
+// checks that use it (a sphere without a position overlapped the walls at -1e6; nu < 0 was shown
+// as "nu = 0 gives tau = 0.5").
+TEST(CaseConfig, OneMistakeGivesOneProblem) {
+  for (const char* text : {"[domain]\nsize = [24, 24, 24]\n[boundaries]\nz_minus = \"wall\"\nz_plus = "
+                           "\"wall\"\n[[spheres]]\nradius = 4\n",
+                           "[fluid]\nnu = -0.1\n", "[fluid]\ntau = 0.2\n"}) {
+    const std::string msg = problem_of(text);
+    EXPECT_TRUE(contains(msg, "1 problem in")) << msg;
+  }
+}
+
 TEST_P(BadInput, IsAnInputErrorNamingTheKey) {
   const auto& b = GetParam();
   const std::string msg = problem_of(b.text);
@@ -268,7 +280,10 @@ const BadCase bad_cases[] = {
     {"wrong_type", "[run]\nsteps = \"many\"\n", "run.steps", "expected an integer"},
     {"not_a_choice", "[fluid]\ncollision = \"lbgk\"\n", "fluid.collision", "\"bgk\", \"trt\", \"mrt\""},
     {"tau_half", "[fluid]\ntau = 0.5\n", "fluid.tau = 0.5", "(0.5, 30]"},
-    {"nu_zero", "[fluid]\nnu = 0.0\n", "fluid.nu = 0", "(0, 10]"},
+    {"nu_zero", "[fluid]\nnu = 0.0\n", "fluid.nu = 0", "(0, 9.83"},
+    {"nu_negative", "[fluid]\nnu = -0.1\n", "fluid.nu = -0.1", "out of range"},
+    {"nu_beyond_tau_30", "[fluid]\nnu = 10.0\n", "fluid.nu = 10", "tau = 3 nu + 1/2 <= 30"},
+    {"tau_beyond_30", "[fluid]\ntau = 30.5\n", "fluid.tau = 30.5", "[0.5, 30]"},
     {"nu_and_tau", "[fluid]\nnu = 0.1\ntau = 0.8\n", "fluid.tau", "both given"},
     {"periodic_with_wall", "[boundaries]\nz_minus = \"wall\"\n", "boundaries.z_plus", "paired"},
     {"velocity_on_periodic_face", "[boundaries]\nx_plus_velocity = [0, 0.01, 0]\n",

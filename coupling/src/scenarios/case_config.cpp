@@ -7,11 +7,20 @@
 
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <stdexcept>
 
 namespace lbmix::coupling {
 
 namespace {
+
+const std::vector<std::pair<std::string, ParticleIntegrator>>& integrator_choices() {
+  static const std::vector<std::pair<std::string, ParticleIntegrator>> c{
+      {"internal_momentum", ParticleIntegrator::InternalMomentum},
+      {"split_derivative", ParticleIntegrator::SplitDerivative},
+      {"rigid_internal_fluid", ParticleIntegrator::RigidInternalFluid}};
+  return c;
+}
 
 constexpr const char* kFaceKeys[6] = {"x_minus", "x_plus", "y_minus", "y_plus", "z_minus", "z_plus"};
 
@@ -89,17 +98,25 @@ void read_fluid(ConfigReader& r, SuspensionConfig& sc) {
   const bool has_nu = r.has("fluid.nu"), has_tau = r.has("fluid.tau");
   if (has_nu && has_tau)
     r.add_error("fluid.tau", "fluid.nu and fluid.tau are both given; give one (tau = 3 nu + 1/2)");
+  // tau in (0.5, 30], nu = (tau - 1/2)/3 in (0, 29.5/3]. The getters return NaN (their
+  // default here) for a value out of range, which they report themselves.
+  constexpr double kTauMax = 30.0, kNuMax = (kTauMax - 0.5) / 3.0;
+  const double out = std::numeric_limits<double>::quiet_NaN();
   if (has_nu) {
-    const double nu = r.get_double("fluid.nu", {}, 0.0, 10.0, "lattice units");
-    cc.tau = lbm::tau_from_viscosity(nu);
-    if (!(nu > 0.0))
-      r.add_error("fluid.nu", fmt::format("fluid.nu = {} gives tau = {} <= 0.5 (zero or negative viscosity); "
-                                          "accepted: nu in (0, 10]",
-                                          nu, cc.tau));
+    const double nu = r.get_double("fluid.nu", out, 0.0, kNuMax, "lattice units (tau = 3 nu + 1/2 <= 30)");
+    if (!std::isnan(nu)) {
+      cc.tau = lbm::tau_from_viscosity(nu);
+      if (!(nu > 0.0))
+        r.add_error("fluid.nu", fmt::format("fluid.nu = {} gives tau = {} <= 0.5 (zero viscosity); "
+                                            "accepted: nu in (0, {}]",
+                                            nu, cc.tau, kNuMax));
+    }
   }
   if (has_tau || !has_nu) {
-    cc.tau = r.get_double("fluid.tau", def.tau, 0.0, 30.0);
-    if (!(cc.tau > 0.5))
+    cc.tau = r.get_double("fluid.tau", has_tau ? out : def.tau, 0.5, kTauMax);
+    if (std::isnan(cc.tau))
+      cc.tau = def.tau; // reported
+    else if (!(cc.tau > 0.5))
       r.add_error("fluid.tau", fmt::format("fluid.tau = {} <= 0.5 is a zero or negative viscosity "
                                            "(nu = (tau - 1/2)/3); accepted: tau in (0.5, 30]",
                                            cc.tau));
@@ -162,13 +179,17 @@ void read_particle_section(ConfigReader& r, SuspensionConfig& sc, bool with_grav
         fmt::format("particles.s1_over_a = {} must be below particles.s0_over_a = {} (the lubrication "
                     "force acts for gaps in [s1, s0], paper Eq. 4)",
                     sc.lubrication_s1_over_a, sc.lubrication_s0_over_a));
-  sc.integrator = r.get_enum("particles.integrator", std::optional(def.integrator),
-                             {{"internal_momentum", ParticleIntegrator::InternalMomentum},
-                              {"split_derivative", ParticleIntegrator::SplitDerivative},
-                              {"rigid_internal_fluid", ParticleIntegrator::RigidInternalFluid}});
+  sc.integrator = r.get_enum("particles.integrator", std::optional(def.integrator), integrator_choices());
 }
 
 namespace {
+
+std::string integrator_name(ParticleIntegrator k) {
+  for (const auto& [name, value] : integrator_choices())
+    if (value == k)
+      return name;
+  return "?";
+}
 
 void read_spheres(ConfigReader& r, CaseConfig& c) {
   const SphereInit def{};
@@ -178,7 +199,10 @@ void read_spheres(ConfigReader& r, CaseConfig& c) {
   for (std::size_t i = 0; i < n; ++i) {
     auto key = [&](const char* k) { return ConfigReader::element("spheres", i, k); };
     auto& s = c.spheres[i];
+    const std::size_t problems = r.problems().size();
     s.position = vec(r.get_vec3(key("position"), {}, -big, big, "lattice spacings"));
+    if (r.problems().size() > problems) // reported; NaN keeps the whole-case checks off this sphere
+      s.position = vec({std::nan(""), std::nan(""), std::nan("")});
     s.radius = r.get_double(key("radius"), def.radius, 0.5, 1000.0, "lattice spacings");
     s.input_radius = r.get_double(key("input_radius"), def.input_radius, 0.0, 1000.0, "lattice spacings");
     s.density = r.get_double(key("density"), def.density, 1e-3, 1e4, "rho_p/rho_f");
@@ -223,9 +247,7 @@ void read_spheres(ConfigReader& r, CaseConfig& c) {
             fmt::format("spheres[{}].density = {}: a free sphere with particles.integrator = \"{}\" needs "
                         "density > {} (rho_p/rho_f; the velocity update is unstable below); accepted ({}, "
                         "1e4]",
-                        i, s.density,
-                        breugem ? "internal_momentum" : "split_derivative or rigid_internal_fluid",
-                        min_density, min_density));
+                        i, s.density, integrator_name(c.suspension.integrator), min_density, min_density));
     }
   }
 }
@@ -341,6 +363,13 @@ std::vector<CaseProblem> sphere_overlaps(const lbm::LatticeConfig& lattice,
                fmt::format("spheres[{}].radius = {}: the sphere does not fit the periodic length {} along "
                            "{}; accepted: 2 radius + 2 < {}",
                            i, s.radius, n[a], "xyz"[a], n[a])});
+        continue;
+      }
+      if (2 * s.radius > hi - lo) {
+        out.push_back({fmt::format("spheres[{}].radius", i),
+                       fmt::format("spheres[{}].radius = {}: the sphere does not fit between the {} walls "
+                                   "({} cells apart); accepted: 2 radius <= {}",
+                                   i, s.radius, "xyz"[a], hi - lo, hi - lo)});
         continue;
       }
       if (s.position[a] - s.radius < lo || s.position[a] + s.radius > hi)

@@ -116,7 +116,8 @@ void read_tank_keys(ConfigReader& r, TankConfig& c) {
   c.radius = r.get_double("tank.radius", d.radius, 2.0, 64.0, "a0 in lattice spacings");
   const bool has_nu = r.has("tank.nu"), has_spr = r.has("tank.steps_per_revolution");
   c.nu = has_nu || !has_spr
-             ? std::optional(r.get_double("tank.nu", d.nu.value_or(0.003), 0.0, 10.0, "lattice units"))
+             ? std::optional(r.get_double("tank.nu", d.nu.value_or(0.003), 0.0, (30.0 - 0.5) / 3.0,
+                                          "lattice units (tau = 3 nu + 1/2 <= 30)"))
              : std::nullopt;
   c.steps_per_revolution =
       has_spr ? std::optional(r.get_double("tank.steps_per_revolution", d.steps_per_revolution.value_or(3600),
@@ -151,11 +152,26 @@ void read_tank_keys(ConfigReader& r, TankConfig& c) {
   g.profile_windows =
       windows(r.get_double_list("diagnostics.profile_windows", flat(d.diagnostics.profile_windows), 0.0, 1e6,
                                 2, "revolutions, [start, end] pairs written flat"));
+  for (const auto& w : g.profile_windows)
+    if (!(w[0] < w[1])) {
+      r.add_error(
+          "diagnostics.profile_windows",
+          fmt::format("diagnostics.profile_windows has [{}, {}], which ends before it starts; accepted: "
+                      "[start, end] pairs with start < end (revolutions)",
+                      w[0], w[1]));
+      break;
+    }
   const auto aw =
       r.get_double_list("diagnostics.average_window",
                         std::vector<double>{d.diagnostics.average_window[0], d.diagnostics.average_window[1]},
                         0.0, 1e6, 2, "revolutions [start, end]");
-  if (aw.size() == 2)
+  if (aw.size() == 2 && !(aw[0] < aw[1]))
+    r.add_error(
+        "diagnostics.average_window",
+        fmt::format("diagnostics.average_window = [{}, {}] ends before it starts; accepted: [start, end] "
+                    "with start < end (revolutions)",
+                    aw[0], aw[1]));
+  else if (aw.size() == 2)
     g.average_window = {aw[0], aw[1]};
   else
     r.add_error("diagnostics.average_window",
@@ -190,8 +206,31 @@ double schiller_naumann_terminal_velocity(double a, double density_ratio, double
 
 void print_tank_setup(std::ostream& os, const TankConfig& c, const TankGeometry& g) {
   os << fmt::format("lbmix tank: {} (preset {})\n", c.source, c.preset);
-  if (c.preset == "demo")
-    os << "  " << kDemoSimilarity << "\n";
+  if (c.preset == "demo") {
+    // The note holds for the preset's groups; with any of them overridden it would not.
+    const TankConfig d = preset("demo");
+    auto same_kinds = [&] {
+      if (c.kinds.size() != d.kinds.size())
+        return false;
+      for (std::size_t k = 0; k < c.kinds.size(); ++k)
+        if (c.kinds[k].radius_over_a0 != d.kinds[k].radius_over_a0 ||
+            c.kinds[k].density_ratio != d.kinds[k].density_ratio ||
+            c.kinds[k].mass_share != d.kinds[k].mass_share)
+          return false;
+      return true;
+    };
+    const bool as_preset =
+        c.reynolds == d.reynolds && c.spheres == d.spheres && c.shields == d.shields &&
+        c.impeller_over_radius == d.impeller_over_radius && c.height_over_width == d.height_over_width &&
+        c.impeller_over_width == d.impeller_over_width &&
+        c.impeller_volume_over_width3 == d.impeller_volume_over_width3 && c.radius == d.radius &&
+        g.nu == 0.003 && c.revolutions == d.revolutions && same_kinds();
+    if (as_preset)
+      os << "  " << kDemoSimilarity << "\n";
+    else
+      os << "  demo with overridden groups (the values below); what it keeps of the base case is not the "
+            "preset's\n";
+  }
   TankGroups groups;
   groups.reynolds = c.reynolds;
   groups.shields = c.shields;
@@ -328,9 +367,9 @@ TankGeometry tank_geometry(const TankConfig& c) {
   g.nu = c.nu ? *c.nu : d2 / (c.reynolds * *c.steps_per_revolution);
   g.steps_per_revolution = c.steps_per_revolution ? *c.steps_per_revolution : d2 / (c.reynolds * g.nu);
   g.tau = 3.0 * g.nu + 0.5;
-  if (!(g.tau > 0.5) || !std::isfinite(g.tau))
-    throw InputError(fmt::format(
-        "tank.nu = {} gives tau = {} <= 0.5 (zero or negative viscosity); accepted: nu > 0", g.nu, g.tau));
+  if (!(g.tau > 0.5 && g.tau <= 30.0))
+    throw InputError(fmt::format("tank.nu = {} gives tau = {}, outside (0.5, 30]; accepted: nu in (0, {}]",
+                                 g.nu, g.tau, (30.0 - 0.5) / 3.0));
   g.revolutions_per_step = 1.0 / g.steps_per_revolution;
   g.angular_velocity = 2.0 * kPi * g.revolutions_per_step;
   g.tip_speed = kPi * g.revolutions_per_step * g.impeller_diameter;
