@@ -832,10 +832,10 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       // Every cell of the chunk (VelocitySample::whole_chunks): no load of the old values, whose
       // lines the blend below waits for where the array is not in cache.
       if (rho)
-        std::memcpy(rho + idx, &r, sizeof r);
-      std::memcpy(ux + idx, &u[0], sizeof r);
-      std::memcpy(uy + idx, &u[1], sizeof r);
-      std::memcpy(uz + idx, &u[2], sizeof r);
+        std::memcpy(rho + idx, &r, sizeof(V8));
+      std::memcpy(ux + idx, &u[0], sizeof(V8));
+      std::memcpy(uy + idx, &u[1], sizeof(V8));
+      std::memcpy(uz + idx, &u[2], sizeof(V8));
       return;
     }
     M8 keep;

@@ -74,8 +74,8 @@ public:
   // cells outside the selection with their own velocity (the value compute_macroscopic gives them,
   // with F = `force`), instead of reading the old values back to keep them: for a caller that reads
   // the velocity at the sampled cells only, where the velocity array is not in cache (the coupling's
-  // u*; its fluid stage 0.25 ms less a step in the dense box). Only the cells of the sampled cells'
-  // rows are written, by the thread that steps the row.
+  // u*: in the dense box its fluid stage up to 0.3 ms less a step, in some spells of the machine
+  // equal). Only the cells of the sampled cells' rows are written, by the thread that steps the row.
   static constexpr std::uint8_t kResetBit = 2;
   struct VelocitySample {
     const std::uint8_t* mask = nullptr;
