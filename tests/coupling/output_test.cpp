@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <limits>
 #include <numeric>
+#include <omp.h>
 #include <sstream>
 
 namespace lbmix::coupling {
@@ -245,6 +246,67 @@ TEST(Checkpoint, RoundTripIsBitwise) {
   EXPECT_THROW((void)r.read<float>("populations"), InputError);
   std::vector<double> small(2);
   EXPECT_THROW(r.read<double>("populations", std::span<double>(small)), InputError);
+}
+
+// Each array's checksum: a committed checkpoint verifies; one bit flipped inside an array's data on
+// disk, or the array removed, is refused as corrupt; a file without checksums (written before
+// them) is read as before. The checksum is independent of the thread count (blocks of 16 MiB).
+TEST(Checkpoint, ACorruptArrayIsRefused) {
+  test::TempDir dir;
+  const auto path = dir.path() / "checkpoint.h5";
+  std::vector<double> f(5000);
+  for (std::size_t i = 0; i < f.size(); ++i)
+    f[i] = 1.0 + 1e-3 * double(i); // a pattern to find in the file
+  const std::vector<std::uint64_t> rng{0xdeadbeefcafebabeULL, 7};
+  {
+    CheckpointWriter w(path);
+    w.write("fluid/f05", f);
+    w.write("rng", rng);
+    w.write_scalar("step", 10LL);
+    w.commit();
+  }
+  EXPECT_NO_THROW(CheckpointReader(path).verify());
+  std::string bytes = slurp(path);
+  std::string pattern(reinterpret_cast<const char*>(f.data() + 2000), 8 * sizeof(double));
+  const auto at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 13] = char(bytes[at + 13] ^ 0x10); // one bit of f[2001]
+  { std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes; }
+  try {
+    CheckpointReader(path).verify();
+    FAIL() << "a flipped bit was not noticed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fluid/f05"), std::string::npos) << e.what();
+  }
+  {
+    auto h = H5File::open_rw(path);
+    h.remove("/rng");
+  }
+  EXPECT_THROW(CheckpointReader(path).verify(), InputError);
+  // No checksums at all: nothing to verify.
+  {
+    auto h = H5File::create(dir.path() / "old.h5");
+    h.write<double>("/fluid/f05", f, {f.size()});
+  }
+  EXPECT_NO_THROW(CheckpointReader(dir.path() / "old.h5").verify());
+  // The same value on 1 and 2 threads over several blocks, and a change of any one word changes it.
+  std::vector<std::uint64_t> big((std::size_t(3) << 21) + 5, 0);
+  for (std::size_t i = 0; i < big.size(); ++i)
+    big[i] = i * 0x9e3779b97f4a7c15ull;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto h1 = checkpoint_checksum(big.data(), big.size() * 8);
+  omp_set_num_threads(2);
+  const auto h2 = checkpoint_checksum(big.data(), big.size() * 8);
+  omp_set_num_threads(saved);
+  EXPECT_EQ(h1, h2);
+  for (const std::size_t i : {std::size_t(0), std::size_t(1) << 21, big.size() - 1}) {
+    big[i] ^= 1;
+    EXPECT_NE(checkpoint_checksum(big.data(), big.size() * 8), h1) << i;
+    big[i] ^= 1;
+  }
+  EXPECT_NE(checkpoint_checksum(big.data(), big.size() * 8 - 1), h1); // the length counts
 }
 
 TEST(Checkpoint, UncommittedWriterKeepsThePreviousCheckpoint) {

@@ -438,6 +438,19 @@ void H5File::read_into(std::string_view path_sv, std::span<T> out, bool exact_ty
     check(H5Dread(ds.get(), mem_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read", p, path_);
 }
 
+std::vector<unsigned char> H5File::read_raw(std::string_view path_sv) const {
+  const std::string p(path_sv);
+  if (!exists(p))
+    throw InputError(fmt::format("'{}' has no dataset '{}'", path_.string(), p));
+  H5Id ds(check(H5Dopen2(file_.get(), p.c_str(), H5P_DEFAULT), "open", p, path_), H5Dclose);
+  H5Id type(check(H5Dget_type(ds.get()), "type of", p, path_), H5Tclose);
+  const std::size_t n = element_count(dataset_dims(ds.get())), size = H5Tget_size(type.get());
+  std::vector<unsigned char> out(n * size);
+  if (n > 0)
+    check(H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read", p, path_);
+  return out;
+}
+
 template <class T>
 std::vector<T> H5File::read(std::string_view path_sv, bool exact_type) const {
   const std::string p(path_sv);

@@ -177,6 +177,15 @@ std::unique_ptr<CheckpointReader> open_checkpoint(const std::filesystem::path& c
     throw InputError(
         fmt::format("--resume: checkpoint '{}' is incomplete or damaged: {}", checkpoint.string(), e.what()));
   }
+  // Every array against its checksum (a read of the whole file), before the run's folder changes.
+  try {
+    r->verify();
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("--resume: {}", e.what()));
+  } catch (const std::exception& e) {
+    throw InputError(
+        fmt::format("--resume: checkpoint '{}' is incomplete or damaged: {}", checkpoint.string(), e.what()));
+  }
   return r;
 }
 

@@ -5,6 +5,13 @@
 // read back only into the same type, so a restart is bitwise (style.md item 9: restart
 // equivalence). What goes in (populations, particle state, previous forces, impeller angle, step
 // counter, RNG state) is the time step's business; this is only the container.
+//
+// Each array carries a 64-bit checksum of its bytes (attribute "checksum64"), and the file lists
+// its arrays (attribute "checksummed_arrays"); CheckpointReader::verify() reads every listed array
+// and refuses the file (InputError: corrupt) if one does not match. A change of one 8-byte word is
+// always detected (every step of the hash is a bijection of its state), more by chance 1 - 2^-64:
+// against bit flips and torn or overwritten blocks on the disk, not against anyone on purpose.
+// A file written before the checksums has neither attribute and is read as before.
 #include "coupling/io/h5.hpp"
 
 #include <cstdint>
@@ -31,6 +38,7 @@ public:
   template <class T>
   void write(std::string_view name, std::span<const T> data) {
     file_->write<T>(dataset(name), data, {data.size()});
+    add_checksum(name, data.data(), data.size_bytes());
   }
   template <class T>
   void write(std::string_view name, const std::vector<T>& data) {
@@ -45,9 +53,15 @@ public:
 
 private:
   static std::string dataset(std::string_view name);
+  void add_checksum(std::string_view name, const void* data, std::size_t bytes);
   std::filesystem::path path_, tmp_;
   std::optional<H5File> file_;
+  std::string arrays_; // the names written, one per line
 };
+
+// The checksum of the checkpoints' arrays: 4 interleaved lanes over 8-byte words, in blocks of
+// 16 MiB hashed in parallel and combined in order (the same value for any thread count).
+std::uint64_t checkpoint_checksum(const void* data, std::size_t bytes);
 
 class CheckpointReader {
 public:
@@ -70,6 +84,9 @@ public:
   double scalar_double(std::string_view name) const { return file_.read_double_attribute("/", name); }
   long long scalar_int(std::string_view name) const { return file_.read_int_attribute("/", name); }
   std::string scalar_string(std::string_view name) const { return file_.read_string_attribute("/", name); }
+  // Reads every array the file lists and compares its checksum; InputError naming the file and
+  // the first array that does not match (or is missing). Nothing for a file without checksums.
+  void verify() const;
 
 private:
   static std::string dataset(std::string_view name);

@@ -115,6 +115,8 @@ public:
   // Reads into `out`, whose size must equal the dataset's element count (InputError otherwise).
   template <class T>
   void read_into(std::string_view path, std::span<T> out, bool exact_type = false) const;
+  // The bytes of a whole dataset as stored (its own type, no conversion): for checksums.
+  std::vector<unsigned char> read_raw(std::string_view path) const;
 
 private:
   H5File(H5Id file, std::filesystem::path path) : file_(std::move(file)), path_(std::move(path)) {}
