@@ -89,15 +89,25 @@ double calibrated_input_radius(const RadiusCalibrationKey& key, std::ostream* lo
   cc.run.input_radius = 0; // start the secant iteration at a - 0.5
   if (log)
     *log << fmt::format(
-        "calibrating the input radius for a = {} at nu = {:.6g} (box {}; once, then cached in {}) "
-        "...\n",
-        key.radius, key.nu, cc.run.box, cache.string());
+                "calibrating the input radius for a = {} at nu = {:.6g} (box {}; once, then cached in {}) "
+                "...",
+                key.radius, key.nu, cc.run.box, cache.string())
+         << std::endl; // flushed: a log in a file shows what the run is waiting for
   if (!(key.radius > 1.5))
     throw InputError(
         fmt::format("a sphere of radius {} has no input_radius and is too small to calibrate one "
                     "(accepted: radius > 1.5); give the sphere's input_radius",
                     key.radius));
-  const double ag = calibrate(cc).input_radius;
+  cc.run.log = log; // its iterations and a progress line every 10 s (a low viscosity takes long)
+  double ag = 0;
+  try {
+    ag = calibrate(cc).input_radius;
+  } catch (const NumericalError& e) {
+    throw NumericalError(
+        fmt::format("calibrating the input radius for a = {} at nu = {:.6g} failed: {}; give the sphere's "
+                    "input_radius (a - a_g is about 0.5 or less) to run without the calibration",
+                    key.radius, key.nu, e.what()));
+  }
   std::error_code ec;
   std::filesystem::create_directories(cache.parent_path(), ec);
   std::ofstream out(cache, std::ios::app);
