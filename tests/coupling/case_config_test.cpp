@@ -261,6 +261,18 @@ TEST(CaseConfig, OneMistakeGivesOneProblem) {
   }
 }
 
+// A command-line override of fluid.nu replaces the file's fluid.tau (and the other way round); both in
+// the file stay an error (BadInput nu_and_tau). The resolved case holds the override only.
+TEST(CaseConfig, AnOverrideOfNuReplacesTheFilesTau) {
+  const auto c = read_case_string("[fluid]\ntau = 0.8\n", "case.toml", {"fluid.nu=0.2"});
+  EXPECT_NEAR(c.suspension.lattice.collision.tau, 1.1, 1e-15);
+  EXPECT_FALSE(contains(c.resolved_toml, "tau =")) << c.resolved_toml;
+  const auto again = read_case_string(c.resolved_toml, "config.toml");
+  EXPECT_EQ(again.suspension.lattice.collision.tau, c.suspension.lattice.collision.tau);
+  const auto d = read_case_string("[fluid]\nnu = 0.2\n", "case.toml", {"fluid.tau=0.65"});
+  EXPECT_EQ(d.suspension.lattice.collision.tau, 0.65);
+}
+
 TEST_P(BadInput, IsAnInputErrorNamingTheKey) {
   const auto& b = GetParam();
   const std::string msg = problem_of(b.text);

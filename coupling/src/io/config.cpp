@@ -593,6 +593,14 @@ bool ConfigReader::has(std::string_view key) const {
   return const_cast<Impl&>(*impl_).find(std::string(key), false) != nullptr;
 }
 
+bool ConfigReader::overridden(std::string_view key) const {
+  return impl_->overridden.count(std::string(key)) > 0;
+}
+
+void ConfigReader::ignore(std::string_view key) {
+  impl_->asked.insert(std::string(key));
+}
+
 std::string ConfigReader::element(std::string_view array, std::size_t index, std::string_view key) {
   return fmt::format("{}[{}].{}", array, index, key);
 }

@@ -95,7 +95,14 @@ void read_domain_and_boundaries(ConfigReader& r, lbm::LatticeConfig& lc) {
 void read_fluid(ConfigReader& r, SuspensionConfig& sc) {
   const lbm::CollisionConfig def{};
   auto& cc = sc.lattice.collision;
-  const bool has_nu = r.has("fluid.nu"), has_tau = r.has("fluid.tau");
+  bool has_nu = r.has("fluid.nu"), has_tau = r.has("fluid.tau");
+  if (has_nu && has_tau && r.overridden("fluid.nu") != r.overridden("fluid.tau")) {
+    // One set on the command line replaces the other from the file (--set fluid.nu=... on a case
+    // that gives tau).
+    const bool nu_wins = r.overridden("fluid.nu");
+    r.ignore(nu_wins ? "fluid.tau" : "fluid.nu");
+    (nu_wins ? has_tau : has_nu) = false;
+  }
   if (has_nu && has_tau)
     r.add_error("fluid.tau", "fluid.nu and fluid.tau are both given; give one (tau = 3 nu + 1/2)");
   // tau in (0.5, 30], nu = (tau - 1/2)/3 in (0, 29.5/3]. The getters return NaN (their

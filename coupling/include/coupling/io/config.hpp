@@ -64,13 +64,19 @@ public:
                                  double max, std::string_view unit = "");
   // An array of numbers, each within [min, max], whose length is a multiple of `multiple_of` (e.g.
   // 2 for a list of [start, end] windows written flat).
-  std::vector<double> get_double_list(std::string_view key, std::optional<std::vector<double>> def, double min,
-                                      double max, std::size_t multiple_of = 1, std::string_view unit = "");
+  std::vector<double> get_double_list(std::string_view key, std::optional<std::vector<double>> def,
+                                      double min, double max, std::size_t multiple_of = 1,
+                                      std::string_view unit = "");
   // Number of tables in the array of tables `key` ([[key]] in TOML); 0 if absent. Marks `key`
   // as known; the keys inside each element must still be asked for.
   std::size_t table_count(std::string_view key);
   // Whether the file (or an override) sets `key`. Does not mark it as known.
   bool has(std::string_view key) const;
+  // Whether a command-line override set `key`.
+  bool overridden(std::string_view key) const;
+  // Marks `key` as known without reading or recording it: a value that another key replaces (the
+  // file's fluid.tau where the command line sets fluid.nu).
+  void ignore(std::string_view key);
 
   // `element("spheres", 2, "radius")` is "spheres[2].radius".
   static std::string element(std::string_view array, std::size_t index, std::string_view key);
