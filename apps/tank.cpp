@@ -50,10 +50,15 @@ void register_tank(CLI::App& app, Action& action) {
     action = [] {
       check_json_path(o.json);
       apply_threads(o.threads);
-      if (o.revolutions < 0)
+      if (!(o.revolutions >= 0 && o.revolutions <= 1e6))
         throw coupling::InputError(
-            fmt::format("--revolutions = {}; accepted: > 0 (0: the case's)", o.revolutions));
-      const auto cfg = coupling::read_tank(o.what, o.set);
+            fmt::format("--revolutions = {}; accepted: (0, 1e6] (0: the case's)", o.revolutions));
+      // As the override tank.revolutions=R, so that the resolved case (config.toml, run.h5's config)
+      // holds the length the run has, and a resume from its config.toml carries on to it.
+      auto set = o.set;
+      if (o.revolutions > 0)
+        set.push_back(fmt::format("tank.revolutions={}", o.revolutions));
+      const auto cfg = coupling::read_tank(o.what, set);
       coupling::TankRunOptions ro;
       if (!o.resume.empty() && !o.output.empty() && o.output != o.resume)
         throw coupling::InputError(fmt::format(
@@ -66,8 +71,6 @@ void register_tank(CLI::App& app, Action& action) {
                                      : std::filesystem::path(o.output);
       ro.resume = !o.resume.empty();
       ro.overwrite = o.overwrite;
-      if (o.revolutions > 0)
-        ro.revolutions = o.revolutions;
       ro.log = o.quiet ? nullptr : &std::cout;
       ro.json = o.json;
       const auto r = coupling::run_tank(cfg, ro);

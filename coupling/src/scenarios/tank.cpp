@@ -323,6 +323,12 @@ TankConfig read_tank(const std::string& arg, const std::vector<std::string>& ove
   def.field_interval = 0;
   def.sphere_series_max = 0;
   def.steps = std::llround(c.revolutions * spr);
+  // tank.revolutions set on the command line (lbmix tank --revolutions R) sets the run's length
+  // also where the case file gives run.steps (a resumed run's config.toml does): run.steps then
+  // follows it, as an override, so that the resolved case (config.toml, run.h5) holds it.
+  if (r.overridden("tank.revolutions") && !r.overridden("run.steps") && std::isfinite(c.revolutions) &&
+      c.revolutions > 0 && c.revolutions * spr < 9e18)
+    r.set_override(fmt::format("run.steps={}", def.steps));
   const int width =
       int(std::lround(c.impeller_over_radius * c.radius / std::max(1e-9, c.impeller_over_width)));
   const int height = int(std::lround(c.height_over_width * width));
