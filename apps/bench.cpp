@@ -1,9 +1,13 @@
 // `lbmix bench lbm|ibm|particles`: throughput of each library's kernels. Throughput is reported
 // against what the machine's memory bandwidth allows, measured in the same run (README).
+#include "coupling/errors.hpp"
 #include "coupling/scenarios/benchmarks.hpp"
+#include "coupling/step/system_state.hpp"
 #include "subcommands.hpp"
 
+#include <cmath>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <iostream>
 #include <map>
 #include <omp.h>
@@ -72,6 +76,18 @@ void register_bench(CLI::App& app, Action& action) {
       o.cfg.precision = o.precision == "float"  ? lbm::BenchPrecision::Float
                         : o.precision == "both" ? lbm::BenchPrecision::Both
                                                 : lbm::BenchPrecision::Double;
+      {
+        // The lattice's arrays (populations, velocity and force, at the widest precision asked),
+        // against the memory this machine has: a --size 1024 ended in std::bad_alloc (exit 1).
+        const double real = o.cfg.precision == lbm::BenchPrecision::Float ? 4.0 : 8.0;
+        const double cells = std::pow(double(o.cfg.size), 3.0);
+        const double need = cells * real * (19 + 6), have = coupling::available_memory_bytes();
+        if (need > 0.9 * have)
+          throw coupling::InputError(fmt::format(
+              "--size {}: the lattice needs about {:.1f} GB, more than 90 % of the {:.1f} GB available; "
+              "accepted here: --size up to {}",
+              o.cfg.size, need / 1e9, have / 1e9, int(std::cbrt(0.9 * have / (real * 25)))));
+      }
       o.cfg.log = &std::cout;
       const int threads = o.cfg.threads > 0 ? o.cfg.threads : omp_get_max_threads();
       if (o.cfg.thread_scan && threads == 1)
@@ -183,8 +199,26 @@ void register_bench(CLI::App& app, Action& action) {
       for (int n : o.cfg.spheres)
         if (n < 2 || n > 1000000)
           throw std::invalid_argument(fmt::format("--spheres {}; accepted: 2 to 1000000", n));
+      // The gas fills a walled cube of n spheres of radius 1 at the packing fraction; random
+      // placement jams near 0.38, less in a small box (its walls keep the centres a radius in).
+      if (!(o.cfg.packing_fraction >= 1e-3 && o.cfg.packing_fraction <= 0.35))
+        throw coupling::InputError(
+            fmt::format("--packing-fraction = {}; accepted: [0.001, 0.35]", o.cfg.packing_fraction));
+      if (o.cfg.steps < 1)
+        throw coupling::InputError(fmt::format("--steps = {}; accepted: >= 1", o.cfg.steps));
       o.cfg.log = &std::cout;
-      const auto figures = particles::run_benchmark(o.cfg);
+      std::vector<std::pair<std::string, double>> figures;
+      try {
+        figures = particles::run_benchmark(o.cfg);
+      } catch (const std::runtime_error& e) {
+        if (std::string(e.what()).find("random_sequential_addition") == std::string::npos)
+          throw;
+        throw coupling::InputError(fmt::format(
+            "--spheres {} at --packing-fraction {}: the random placement found no room ({}); the walls "
+            "keep the centres one radius in, which a small box feels most: give more spheres or a "
+            "lower packing fraction",
+            fmt::join(o.cfg.spheres, " "), o.cfg.packing_fraction, e.what()));
+      }
       report_figures("lbmix bench particles: granular gas, e = 1, mu = 0", figures, o.json,
                      {{"benchmark", "particles"}});
       return 0;

@@ -1,5 +1,6 @@
 #include "coupling/errors.hpp"
 #include "coupling/io/flat_json.hpp"
+#include "coupling/io/output_folder.hpp"
 #include "subcommands.hpp"
 
 #include <algorithm>
@@ -34,6 +35,25 @@ void check_json_path(const std::string& path) {
     fs::remove(fs::path(path), ec);
 }
 
+void check_json_outside(const std::string& path, const std::filesystem::path& output) {
+  if (path.empty())
+    return;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path j = fs::weakly_canonical(fs::absolute(fs::path(path)), ec);
+  const fs::path out = fs::weakly_canonical(fs::absolute(output), ec);
+  const fs::path rel = j.lexically_relative(out);
+  if (rel.empty() || *rel.begin() == "..")
+    return;
+  const fs::path first = *rel.begin();
+  if (coupling::OutputFolder::is_run_file(first) || first == "previous_run")
+    throw coupling::InputError(
+        fmt::format("--json {}: is the run's own '{}' in its output folder '{}'; accepted: a file outside "
+                    "the folder, or one the run does not write (run.h5, summary.json, config.toml, "
+                    "checkpoint.h5, *.xdmf, fields/, previous_run/)",
+                    path, first.string(), output.string()));
+}
+
 void add_method_options(CLI::App* c, std::string& collision, std::string& kernel) {
   c->add_option("--collision", collision, "Collision operator")
       ->check(CLI::IsMember({"bgk", "trt", "mrt"}))
@@ -44,8 +64,9 @@ void add_method_options(CLI::App* c, std::string& collision, std::string& kernel
 }
 
 void apply_threads(int threads) {
-  if (threads < 0)
-    throw coupling::InputError(fmt::format("--threads = {}; accepted: 0 (default) or more", threads));
+  // An upper bound as bench's: 100 000 threads crashed the OpenMP runtime (exit 139).
+  if (threads < 0 || threads > 4096)
+    throw coupling::InputError(fmt::format("--threads = {}; accepted: 0 (default) to 4096", threads));
   if (threads > 0) {
     const int cores = omp_get_num_procs();
     if (threads > cores)

@@ -64,6 +64,7 @@ void register_run(CLI::App& app, Action& action) {
                   : o.output.empty()
                       ? std::filesystem::path("out") / std::filesystem::path(o.case_file).stem()
                       : std::filesystem::path(o.output);
+      check_json_outside(o.json, ro.output);
       ro.resume = !o.resume.empty();
       ro.overwrite = o.overwrite;
       ro.log = o.quiet ? nullptr : &std::cout;

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <utility>
@@ -25,6 +26,10 @@ void register_tank(CLI::App& app, Action& action);
 // writable. Throws coupling::InputError naming the option and the path otherwise (exit 2), so that
 // a long run is not lost to a typo in --json.
 void check_json_path(const std::string& path);
+// And that it is not a file the run writes in its output folder (run.h5, summary.json,
+// config.toml, checkpoint.h5, the XDMF files, fields/, previous_run/): --json run.h5 replaced the
+// results by the JSON text.
+void check_json_outside(const std::string& path, const std::filesystem::path& output);
 
 // --collision and --kernel, the method options shared by the coupled subcommands (the names are
 // parsed by lbm::collision_from_string and ibm::parse_kernel when the action runs).

@@ -69,6 +69,7 @@ void register_tank(CLI::App& app, Action& action) {
       ro.output = !o.resume.empty()  ? std::filesystem::path(o.resume)
                   : o.output.empty() ? std::filesystem::path("out") / ("tank_" + stem)
                                      : std::filesystem::path(o.output);
+      check_json_outside(o.json, ro.output);
       ro.resume = !o.resume.empty();
       ro.overwrite = o.overwrite;
       ro.log = o.quiet ? nullptr : &std::cout;

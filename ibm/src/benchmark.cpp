@@ -278,6 +278,11 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
   // periodic axis would need the coupled step's clamping.
   const double h = kernel_half_width(cfg.kernel) + 1.0;
   const double max_radius = (cfg.n - 3.0) / 2.0 - h;
+  if (!(max_radius > 1.0)) // no sphere of radius 1 fits: the size is what is wrong
+    reject("--size", std::to_string(cfg.n),
+           std::to_string(int(std::floor(2.0 * (h + 1.0) + 3.0)) + 1) + " to 512 nodes for --kernel " +
+               std::string(kernel_name(cfg.kernel)) + " (a support box of a sphere of radius 1, 2 (1 + " +
+               num(h) + ") + 3 nodes, narrower than the grid)");
   if (!(cfg.radius > 0.0) || !(cfg.radius < max_radius))
     reject("--radius", num(cfg.radius),
            "> 0 and < " + num(max_radius) + " grid spacings for --size " + std::to_string(cfg.n) +

@@ -7,6 +7,7 @@ lbmix=$(realpath "$1")
 work=${2:-$(mktemp -d)}
 mkdir -p "$work"
 : >"$work/empty.toml" # every key at its default
+mkdir -p "$work/out_json"   # an output folder (empty) whose run.h5 --json must not name
 failures=0
 expect() { # expect TEXT ARGS...: exit code 2 and TEXT in the message
   local text=$1
@@ -42,5 +43,13 @@ expect "fluid.nu = -0.1 is out of range" run empty.toml --set fluid.nu=-0.1
 expect "diagnostics.average_window = [5, 1] ends before it starts" tank demo --set "diagnostics.average_window=[5.0,1.0]"
 expect "tank: unknown preset 'nosuch'" tank nosuch
 expect "does not exist" run no_such_case.toml
+expect "--threads = 100000; accepted: 0 (default) to 4096" run empty.toml --threads 100000
+expect "--json out_json/run.h5: is the run's own 'run.h5'" run empty.toml --output out_json --json out_json/run.h5
+expect "--revolutions = nan; accepted: (0, 1e6]" tank demo --revolutions nan
+expect "--packing-fraction = 0; accepted: [0.001, 0.35]" bench particles --spheres 10 --packing-fraction 0
+expect "--steps = 0; accepted: >= 1" bench particles --steps 0
+expect "the lattice needs about" bench lbm --size 1024 --steps 1
+expect "--size = 8; accepted: 11 to 512" bench ibm --size 8 --spheres 1 --radius 1
+expect "the mass_share values sum to 1.2" tank demo --set "tank.kinds=[{mass_share = 0.9}, {mass_share = 0.3}]"
 echo "$failures failure(s)"
 exit $((failures > 0))

@@ -98,7 +98,13 @@ RunOutput::RunOutput(OutputFolder folder, std::optional<Units> units)
     : folder_(std::move(folder)), units_(std::move(units)), visible_(folder_.file(kVisible)),
       shadow_(folder_.file(kShadow)), previous_(folder_.file(kPrevious)) {}
 
-RunOutput::~RunOutput() = default;
+// The shadow is needed only while the run writes (it is rebuilt from run.h5 by create and resume):
+// a run that ends, or fails, leaves run.h5 alone instead of a second copy of it beside (a process
+// killed outright leaves it, and the next resume replaces it).
+RunOutput::~RunOutput() {
+  remove_quietly(shadow_);
+  remove_quietly(previous_);
+}
 
 std::unique_ptr<RunOutput>
 RunOutput::create(const OutputFolder& folder, std::optional<Units> units,

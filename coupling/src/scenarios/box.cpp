@@ -187,8 +187,14 @@ void add_timing_figures(FlatJson& json, const TimeStep& step, const RunDriver& d
   json.set("wall_s", r.wall_s);
   json.set("steps_run", r.steps_run);
   json.set("mlups", r.wall_s > 0 ? cells * double(r.steps_run) / r.wall_s / 1e6 : 0.0);
-  step.timers().to_json(json, 0);
-  driver.timers().to_json(json, 0);
+  // Both timer sets as fractions of the run's wall time (as the printed table has them); then the
+  // totals of both together (each set's to_json wrote its own: the second overwrote the first's).
+  const double wall = r.wall_s;
+  step.timers().to_json(json, wall);
+  driver.timers().to_json(json, wall);
+  const double timed = step.timers().total_seconds() + driver.timers().total_seconds();
+  json.set("time_other_s", std::max(0.0, wall - timed));
+  json.set("time_total_s", wall > 0 ? wall : timed);
   for (const char* g : {"fluid", "ibm", "particles"})
     json.set(fmt::format("time_{}_s", g), step.group_seconds(g));
   json.set("step_wall_s", r.steps_run > 0 ? (step.timers().total_seconds()) / double(r.steps_run) : 0.0);
@@ -285,8 +291,11 @@ RunCaseResult run_case(const CaseConfig& c_in, const RunCaseOptions& o) {
         "status {}; wrote {}/{{run.h5, *.xdmf, summary.json, config.toml, checkpoint.h5}}\n",
         to_string(res.run.status), folder->path().string());
     if (res.run.status == RunStatus::Interrupted)
+      // The folder's config.toml: the case as this run resolved it, overrides included (the case
+      // file with other --set values would be another case, or another length).
       *o.log << fmt::format("interrupted by signal {} at step {}; continue with: lbmix run {} --resume {}\n",
-                            res.run.signal, state.step, c.source, folder->path().string());
+                            res.run.signal, state.step, folder->file("config.toml").string(),
+                            folder->path().string());
   }
   return res;
 }

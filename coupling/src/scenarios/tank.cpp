@@ -139,6 +139,15 @@ void read_tank_keys(ConfigReader& r, TankConfig& c) {
     }
     if (nk > 2)
       r.add_error("tank.kinds", fmt::format("tank.kinds has {} kinds; accepted: 1 or 2", nk));
+    // The shares of the solids mass sum to 1 (reference.toml); 0.9 + 0.3 ran silently as 0.75 + 0.25.
+    double sum = 0;
+    for (const auto& k : c.kinds)
+      sum += k.mass_share;
+    if (!(std::abs(sum - 1.0) <= 1e-6))
+      r.add_error("tank.kinds",
+                  fmt::format("tank.kinds: the mass_share values sum to {}; accepted: shares in [0, 1] that "
+                              "sum to 1 (a kind's share of the solids mass)",
+                              sum));
   }
   c.example_particle_diameter_m =
       r.get_double("tank.example.particle_diameter_m", d.example_particle_diameter_m, 1e-9, 1.0, "m");

@@ -28,9 +28,9 @@
 // it and renames it over run.h5; the old run.h5 becomes the new shadow. A rename is atomic, so a
 // process killed at any moment (SIGKILL included) leaves run.h5 as it was after the last or the
 // one before the last commit: a complete, readable file with every row up to then; a failed write
-// (disk full) leaves it untouched. Readers can open run.h5 at any time and need nothing special
-// (no HDF5_USE_FILE_LOCKING: the writer holds no lock on it). The XDMF files are appended after
-// run.h5 is renamed, so they never point at data run.h5 does not hold yet.
+// (disk full) leaves it untouched. The shadow is removed when the writer goes (a run's end). Readers can open
+// run.h5 at any time and need nothing special (no HDF5_USE_FILE_LOCKING: the writer holds no lock on it). The
+// XDMF files are appended after run.h5 is renamed, so they never point at data run.h5 does not hold yet.
 #include "coupling/io/flat_json.hpp"
 #include "coupling/io/h5.hpp"
 #include "coupling/io/output_folder.hpp"
