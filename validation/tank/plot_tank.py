@@ -69,6 +69,16 @@ def attr(obj, name, default=None):
     return obj.attrs[name] if name in obj.attrs else default
 
 
+def window_text(g):
+    """'t0 < tN <= t1', or, for a window the run has not reached the end of (its attribute
+    complete = 0), 't0 < tN <= t (partial: of t1)' with t the last sampled time."""
+    t0, t1 = float(attr(g, "tN_from", 0)), float(attr(g, "tN_to", 0))
+    if float(attr(g, "complete", 1)) == 0:
+        ts = float(attr(g, "tN_sampled_to", t1))
+        return f"{t0:g} < tN \u2264 {ts:.3g} (partial: of {t1:g})"
+    return f"{t0:g} < tN \u2264 {t1:g}"
+
+
 def windows(f):
     """Profile groups in time order: (name, group, label)."""
     if "tank/profiles" not in f:
@@ -79,7 +89,7 @@ def windows(f):
             out.append((-1.0, name, g, "initial"))
         else:
             t0, t1 = float(attr(g, "tN_from", 0)), float(attr(g, "tN_to", 0))
-            label = f"{t0:g} < tN \u2264 {t1:g} ({int(attr(g, 'samples', 0))} samples)"
+            label = f"{window_text(g)} ({int(attr(g, 'samples', 0))} samples)"
             out.append((t0 + 1e-3 * (t1 - t0), name, g, label))
     return [(n, g, lab) for _, n, g, lab in sorted(out, key=lambda x: x[0])]
 
@@ -189,8 +199,7 @@ def fig_profiles(f, out):
 
 
 def plane_window(g):
-    t0, t1 = float(attr(g, "tN_from", 0)), float(attr(g, "tN_to", 0))
-    return f"{t0:g} < tN \u2264 {t1:g}, {int(attr(g, 'samples', 0))} samples"
+    return f"{window_text(g)}, {int(attr(g, 'samples', 0))} samples"
 
 
 def show(ax, field, width, height, cmap, label, vmin=None, vmax=None, xlabel="x/L", ylabel="z/L"):

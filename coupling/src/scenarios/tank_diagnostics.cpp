@@ -734,7 +734,14 @@ struct TankDiagnostics::Impl {
                         "profiles' solids fraction is over this liquid + solid volume)");
   }
 
-  void write_profile(const Profile& p) {
+  // A window's reach so far: its samples run to tN_sampled_to (now, or the window's end), and it is
+  // complete once the run has passed its end (a short run's windows are partial).
+  void set_reach(const std::string& base, long long now, long long last) {
+    out.set_attribute(base, "tN_sampled_to", tn(std::min(now, last)));
+    out.set_attribute(base, "complete", now >= last ? 1.0 : 0.0);
+  }
+
+  void write_profile(const Profile& p, long long now) {
     const std::string base = "/tank/profiles/" + p.name;
     const std::size_t n = std::size_t(K + 1) * std::size_t(H);
     std::vector<double> phi(n, nan), speed(n, nan), spin(n, nan);
@@ -767,9 +774,10 @@ struct TankDiagnostics::Impl {
     out.set_attribute(base, "samples", double(p.samples));
     out.set_attribute(base, "tN_from", p.name == "initial" ? 0.0 : tn(p.first - 1));
     out.set_attribute(base, "tN_to", tn(p.last));
+    set_reach(base, now, p.last);
   }
 
-  void write_planes() {
+  void write_planes(long long now) {
     const std::string base = "/tank/planes";
     const std::size_t xz = mid_solid.size();
     const double ns = double(plane_samples);
@@ -820,6 +828,7 @@ struct TankDiagnostics::Impl {
     out.set_attribute(base, "bottom_plane_z", bottom_z);
     out.set_attribute(base, "tN_from", cfg.average_window[0]);
     out.set_attribute(base, "tN_to", cfg.average_window[1]);
+    set_reach(base, now, avg_last);
   }
 
   void write_angle() {
@@ -885,6 +894,7 @@ struct TankDiagnostics::Impl {
     out.set_attribute(base, "steps", double(window_steps));
     out.set_attribute(base, "tN_from", cfg.average_window[0]);
     out.set_attribute(base, "tN_to", cfg.average_window[1]);
+    set_reach(base, now, avg_last);
   }
 
   void write_slip(const Slip& sl) {
@@ -907,11 +917,11 @@ struct TankDiagnostics::Impl {
       write_geometry();
     for (auto& p : profiles)
       if (p.samples > 0 && (p.dirty || all)) {
-        write_profile(p);
+        write_profile(p, now);
         p.dirty = false;
       }
     if (plane_samples > 0 && (planes_dirty || all))
-      write_planes();
+      write_planes(now);
     planes_dirty = false;
     if (angle_samples > 0 && (angle_dirty || all))
       write_angle();
