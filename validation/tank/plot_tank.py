@@ -324,6 +324,10 @@ def main(argv):
     except OSError as e:
         print(f"plot_tank: cannot read {path}: {e}", file=sys.stderr)
         return 1
+    if "series/tank" not in f and "tank" not in f:
+        print(f"plot_tank: {path} is not a tank run's (no /series/tank, no /tank): nothing to draw",
+              file=sys.stderr)
+        return 2
     os.makedirs(out, exist_ok=True)
     with f:
         fig_height(f, out, a.paper_levels)

@@ -214,7 +214,10 @@ double schiller_naumann_terminal_velocity(double a, double density_ratio, double
 } // namespace
 
 void print_tank_setup(std::ostream& os, const TankConfig& c, const TankGeometry& g) {
-  os << fmt::format("lbmix tank: {} (preset {})\n", c.source, c.preset);
+  if (c.source == "preset " + c.preset)
+    os << fmt::format("lbmix tank: preset {}\n", c.preset);
+  else
+    os << fmt::format("lbmix tank: {} (preset {})\n", c.source, c.preset);
   if (c.preset == "demo") {
     // The note holds for the preset's groups; with any of them overridden it would not.
     const TankConfig d = preset("demo");
@@ -611,8 +614,10 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
     c.run.steps = std::llround(c.revolutions * tank_geometry(c).steps_per_revolution);
   }
   const TankGeometry g = tank_geometry(c);
-  if (o.log)
+  if (o.log) {
     print_tank_setup(*o.log, c, g);
+    *o.log << std::flush; // a log in a file shows the set-up while the bed and the lattice are built
+  }
 
   TankState ts = make_tank_state(c, g, o.log);
   SystemState& state = ts.state;
@@ -659,6 +664,7 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
     if (o.resume)
       *o.log << fmt::format("  resumed from {} at step {} (tN = {:.4g})\n", checkpoint_file.string(),
                             state.step, double(state.step) * rps);
+    *o.log << std::flush;
   }
 
   TankRunResult res;

@@ -1149,7 +1149,7 @@ void TankDiagnostics::add_figures(FlatJson& json) const {
   json.set("spheres", d.spheres);
   json.set("revolutions", d.last_step >= 0 ? d.tn(d.last_step) : 0.0);
   json.set("z_mean_over_H_initial", d.z_initial);
-  json.set("z_mean_over_H_max", d.samples > 0 ? d.z_max : nan);
+  json.set("z_mean_over_H_max", d.samples > 0 && d.spheres > 0 ? d.z_max : nan); // no spheres: none
   json.set("tN_at_z_mean_max", d.tn_at_max);
   json.set("z_mean_over_H_last", d.z_last);
   json.set("z_rms_over_H_last", d.rms_last);
