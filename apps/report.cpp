@@ -50,7 +50,7 @@ void check_json_outside(const std::string& path, const std::filesystem::path& ou
     throw coupling::InputError(
         fmt::format("--json {}: is the run's own '{}' in its output folder '{}'; accepted: a file outside "
                     "the folder, or one the run does not write (run.h5, summary.json, config.toml, "
-                    "checkpoint.h5, *.xdmf, fields/, previous_run/)",
+                    "checkpoint.h5, *.xdmf, fields/, figures/, previous_run/)",
                     path, first.string(), output.string()));
 }
 

@@ -27,7 +27,7 @@ void register_tank(CLI::App& app, Action& action);
 // a long run is not lost to a typo in --json.
 void check_json_path(const std::string& path);
 // And that it is not a file the run writes in its output folder (run.h5, summary.json,
-// config.toml, checkpoint.h5, the XDMF files, fields/, previous_run/): --json run.h5 replaced the
+// config.toml, checkpoint.h5, the XDMF files, fields/, figures/, previous_run/): --json run.h5 replaced the
 // results by the JSON text.
 void check_json_outside(const std::string& path, const std::filesystem::path& output);
 

@@ -40,6 +40,8 @@ TEST(OutputFolder, RefusesNonEmptyAndOverwriteKeepsTheEarlierRunAside) {
   std::ofstream(out / "run.h5") << "precious earlier result";
   std::ofstream(out / "summary.json") << "{}";
   std::ofstream(out / "notes.txt") << "my notes";
+  std::filesystem::create_directories(out / "figures"); // plot_tank.py's: the run's, moved with it
+  std::ofstream(out / "figures" / "fig03_height.png") << "old figure";
   try {
     (void)OutputFolder::create(out, false);
     FAIL() << "existing output accepted without overwrite";
@@ -56,6 +58,8 @@ TEST(OutputFolder, RefusesNonEmptyAndOverwriteKeepsTheEarlierRunAside) {
     EXPECT_FALSE(std::filesystem::exists(out / "run.h5"));
     EXPECT_FALSE(std::filesystem::exists(out / "summary.json"));
     EXPECT_EQ(slurp(out / "previous_run" / "run.h5"), "precious earlier result");
+    EXPECT_EQ(slurp(out / "previous_run" / "figures" / "fig03_height.png"), "old figure");
+    EXPECT_FALSE(std::filesystem::exists(out / "figures"));
     EXPECT_EQ(slurp(out / "notes.txt"), "my notes");
     f.discard_previous();
     EXPECT_FALSE(std::filesystem::exists(out / "previous_run"));

@@ -33,7 +33,8 @@ bool OutputFolder::is_run_file(const fs::path& name) {
   const std::string n = name.filename().string();
   return n == "run.h5" || n == ".run.h5.shadow" || n == ".run.h5.previous" || n == "summary.json" ||
          n == "config.toml" || n == ".config.toml.tmp" || n == "checkpoint.h5" || n == "fields" ||
-         n == "run.xdmf" || (name.extension() == ".xdmf");
+         n == "run.xdmf" || (name.extension() == ".xdmf") ||
+         n == "figures"; // plot_tank.py's, drawn from the run's results: stale beside a new run's
 }
 
 namespace {

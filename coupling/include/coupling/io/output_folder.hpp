@@ -7,7 +7,8 @@
 //   (discard_previous), so a new run that dies leaves the old results intact beside it. Where
 //   previous_run/ is still there (the last run here was such a run), it is kept and the unfinished
 //   run's files beside it are replaced: nothing complete is lost until a run completes. Files the
-//   run does not write (a user's notes, plots) stay where they are.
+//   run does not write (a user's notes and plots; plot_tank.py's figures/ moves with the run's
+//   results) stay where they are.
 // - A folder is locked while a run writes it (an flock on .lbmix.lock, released by the kernel when
 //   the process ends, even by SIGKILL): a second run into the same folder is refused with the pid
 //   of the one writing it.
