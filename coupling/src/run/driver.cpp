@@ -141,7 +141,8 @@ void RunDriver::write_checkpoint() {
 namespace {
 
 std::unique_ptr<CheckpointReader> open_checkpoint(const std::filesystem::path& checkpoint,
-                                                  const std::string& identity, long long& step) {
+                                                  const std::string& identity, long long& step,
+                                                  bool verify = true) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(checkpoint, ec))
     throw InputError(
@@ -178,14 +179,15 @@ std::unique_ptr<CheckpointReader> open_checkpoint(const std::filesystem::path& c
         fmt::format("--resume: checkpoint '{}' is incomplete or damaged: {}", checkpoint.string(), e.what()));
   }
   // Every array against its checksum (a read of the whole file), before the run's folder changes.
-  try {
-    r->verify();
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("--resume: {}", e.what()));
-  } catch (const std::exception& e) {
-    throw InputError(
-        fmt::format("--resume: checkpoint '{}' is incomplete or damaged: {}", checkpoint.string(), e.what()));
-  }
+  if (verify)
+    try {
+      r->verify();
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("--resume: {}", e.what()));
+    } catch (const std::exception& e) {
+      throw InputError(fmt::format("--resume: checkpoint '{}' is incomplete or damaged: {}",
+                                   checkpoint.string(), e.what()));
+    }
   return r;
 }
 
@@ -197,9 +199,9 @@ long long inspect_checkpoint(const std::filesystem::path& checkpoint, const std:
   return step;
 }
 
-void RunDriver::resume(const std::filesystem::path& checkpoint) {
+void RunDriver::resume(const std::filesystem::path& checkpoint, bool verified) {
   long long step = 0;
-  const auto r = open_checkpoint(checkpoint, cfg_.identity, step);
+  const auto r = open_checkpoint(checkpoint, cfg_.identity, step, !verified);
   if (step > cfg_.steps)
     throw InputError(
         fmt::format("--resume: the checkpoint is at step {}, beyond run.steps = {}; raise it with "

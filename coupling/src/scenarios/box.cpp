@@ -234,7 +234,7 @@ RunCaseResult run_case(const CaseConfig& c_in, const RunCaseOptions& o) {
   RunDriver driver(state, step, dc);
   driver.add(writer);
   if (o.resume)
-    driver.resume(checkpoint_file);
+    driver.resume(checkpoint_file, true); // open_run_folder inspected it, checksums and all
   if (o.log) {
     print_setup(*o.log, c, state, folder->path());
     step.describe(*o.log);

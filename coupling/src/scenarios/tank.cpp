@@ -655,7 +655,7 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
   driver.add(diagnostics); // before the output observer, whose commit then carries its rows too
   driver.add(writer);
   if (o.resume)
-    driver.resume(checkpoint_file);
+    driver.resume(checkpoint_file, true); // open_run_folder inspected it, checksums and all
   if (o.log) {
     step.describe(*o.log);
     *o.log << fmt::format("  {} markers ({} on the impeller); {} steps = {:.4g} revolutions into {}\n",

@@ -98,8 +98,10 @@ public:
   // Observers are called in the order added; they must outlive the driver.
   void add(Observer& o);
   // Restores the state, the stages' and the observers' state from a checkpoint; throws InputError
-  // for a missing, truncated, foreign or newer-format file (naming the file and why).
-  void resume(const std::filesystem::path& checkpoint);
+  // for a missing, truncated, foreign, newer-format or corrupt file (naming the file and why).
+  // `verified`: the caller has run inspect_checkpoint on this file, which read its arrays against
+  // their checksums; they are not read a second time (6 GB for the base tank).
+  void resume(const std::filesystem::path& checkpoint, bool verified = false);
   bool resumed() const { return resumed_; }
   RunResult run();
   // Writes a checkpoint now (atomically: a temporary renamed over the file).
@@ -121,8 +123,8 @@ private:
 };
 
 // Checks that `checkpoint` is a complete checkpoint of this code's format whose identity is
-// `identity`, and returns its step. InputError (naming the file and why) for a missing,
-// truncated, foreign, older- or newer-format checkpoint.
+// `identity`, with every array matching its checksum, and returns its step. InputError (naming
+// the file and why) for a missing, truncated, foreign, older- or newer-format or corrupt one.
 long long inspect_checkpoint(const std::filesystem::path& checkpoint, const std::string& identity);
 
 // Installs SIGINT/SIGTERM handlers that only set a flag while it lives (RAII), and sets SIGXFSZ
