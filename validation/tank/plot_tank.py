@@ -169,6 +169,7 @@ def fig_profiles(f, out):
     for ax, (_, xl) in zip(axes, quantities):
         ax.set_xlabel(xl)
         ax.set_xlim(left=0)
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(-2, 3))  # small values: 1e-3 x ..., not 0.00025
     axes[0].set_ylabel("z/H")
     axes[0].set_ylim(0, 1)
     axes[0].legend(fontsize=7)
