@@ -244,10 +244,14 @@ void read_spheres(ConfigReader& r, CaseConfig& c) {
     if (s.motion == SphereMotion::Free) {
       // The velocity update's stability limit (suspension.hpp): the internal-momentum update
       // (Breugem 2012) holds down to rho_p/rho_f ~ 0.3; the split derivative is a lagged series
-      // of ratio rho_f/rho_p and the rigid-internal-fluid form divides by m_p - m_f, so both
-      // need rho_p > rho_f.
-      const bool breugem = c.suspension.integrator == ParticleIntegrator::InternalMomentum;
-      const double min_density = breugem ? 0.3 : 1.0;
+      // of ratio rho_f/rho_p, so it needs rho_p > rho_f; the rigid-internal-fluid form divides by
+      // m_p - m_f and was measured to diverge well above that: a = 4 spheres at 2.0 in the closed
+      // settling box and at 2.2 in a periodic 20^3 box with tau = 1 (exit 3 within 200 steps),
+      // stable from 2.3: accepted above 2.4.
+      const auto integrator = c.suspension.integrator;
+      const double min_density = integrator == ParticleIntegrator::InternalMomentum     ? 0.3
+                                 : integrator == ParticleIntegrator::RigidInternalFluid ? 2.4
+                                                                                        : 1.0;
       if (!(s.density > min_density))
         r.add_error(
             key("density"),
