@@ -3,6 +3,7 @@
 #include "coupling/errors.hpp"
 #include "coupling/scenarios/benchmarks.hpp"
 #include "coupling/step/system_state.hpp"
+#include "particles/placement.hpp"
 #include "subcommands.hpp"
 
 #include <cmath>
@@ -210,9 +211,7 @@ void register_bench(CLI::App& app, Action& action) {
       std::vector<std::pair<std::string, double>> figures;
       try {
         figures = particles::run_benchmark(o.cfg);
-      } catch (const std::runtime_error& e) {
-        if (std::string(e.what()).find("random_sequential_addition") == std::string::npos)
-          throw;
+      } catch (const particles::PlacementError& e) {
         throw coupling::InputError(fmt::format(
             "--spheres {} at --packing-fraction {}: the random placement found no room ({}); the walls "
             "keep the centres one radius in, which a small box feels most: give more spheres or a "

@@ -63,13 +63,15 @@ void register_calibrate(CLI::App& app, Action& action) {
             fmt::format("--radius = {}; accepted: [2, 40] lattice spacings", o.radius));
       // A box fits a sphere of radius A where 2A < box - 4 (calibrate); the default boxes are
       // raised to the smallest such (for A = 2: 9 cells, not 4A = 8).
-      const int fit = int(std::floor(2 * o.radius)) + 5;
-      auto fitting = [&](double edge) { return std::max({int(std::lround(edge)), fit, 8}); };
-      if (o.box != 0 && !(o.box >= std::max(8, fit) && o.box <= 512))
+      const int fit = std::max(8, coupling::smallest_calibration_box(o.radius));
+      auto fitting = [&](double edge_over_radius) {
+        return coupling::calibration_box(o.radius, edge_over_radius);
+      };
+      if (o.box != 0 && !(o.box >= fit && o.box <= 512))
         throw coupling::InputError(
             fmt::format("--box = {}; accepted: 0 (the default, {} cells here) or {} to "
                         "512 cells for --radius {} (2 A < box - 4)",
-                        o.box, fitting(4 * o.radius), std::max(8, fit), o.radius));
+                        o.box, fitting(4), fit, o.radius));
       if (!(o.reynolds > 0.0 && o.reynolds <= 1.0))
         throw coupling::InputError(fmt::format(
             "--reynolds = {}; accepted: (0, 1] (a creeping flow: the drag is Stokes' only for Re << 1)",
@@ -84,7 +86,7 @@ void register_calibrate(CLI::App& app, Action& action) {
         throw coupling::InputError(fmt::format("--ib-iterations = {}; accepted: 1 to 50", o.iterations));
       coupling::CalibrationConfig cfg;
       cfg.target_radius = o.radius;
-      cfg.run.box = o.box > 0 ? o.box : fitting(4 * o.radius);
+      cfg.run.box = o.box > 0 ? o.box : fitting(4);
       cfg.run.nu = o.nu;
       cfg.run.collision = lbm::collision_from_string(o.collision);
       cfg.run.kernel = ibm::parse_kernel(o.kernel);
@@ -95,7 +97,7 @@ void register_calibrate(CLI::App& app, Action& action) {
       cfg.run.input_radius = 0;
       cfg.run.log = &std::cout;
       if (!o.no_check) {
-        cfg.check_boxes = {fitting(3 * o.radius), fitting(5 * o.radius)};
+        cfg.check_boxes = {fitting(3), fitting(5)};
         if (cfg.check_boxes[0] == cfg.check_boxes[1])
           cfg.check_boxes.pop_back();
       }

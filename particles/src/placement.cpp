@@ -54,7 +54,7 @@ std::vector<Eigen::Vector3d> random_sequential_addition(std::span<const double> 
         hi[k] = std::min(hi[k], box.hi[k] - a);
       }
       if (!(hi[k] >= lo[k]))
-        throw std::runtime_error("random_sequential_addition: sphere does not fit in the region");
+        throw PlacementError("random_sequential_addition: sphere does not fit in the region");
     }
     bool placed = false;
     for (int attempt = 0; attempt < max_attempts && !placed; ++attempt) {
@@ -104,8 +104,8 @@ std::vector<Eigen::Vector3d> random_sequential_addition(std::span<const double> 
       out.push_back(x);
     }
     if (!placed)
-      throw std::runtime_error("random_sequential_addition: no place found for sphere " + std::to_string(s) +
-                               " after " + std::to_string(max_attempts) + " attempts (region too full)");
+      throw PlacementError("random_sequential_addition: no place found for sphere " + std::to_string(s) +
+                           " after " + std::to_string(max_attempts) + " attempts (region too full)");
   }
   return out;
 }

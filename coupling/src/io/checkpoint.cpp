@@ -3,6 +3,7 @@
 #include "coupling/errors.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <fmt/format.h>
 
@@ -97,10 +98,8 @@ std::uint64_t checkpoint_checksum(const void* data, std::size_t bytes) {
 }
 
 void CheckpointWriter::add_checksum(std::string_view name, const void* data, std::size_t bytes) {
-  const std::uint64_t h = checkpoint_checksum(data, bytes);
-  long long stored;
-  std::memcpy(&stored, &h, sizeof h);
-  file_->set_attribute(dataset(name), kChecksum, stored);
+  // An int64 attribute holding the hash's bits.
+  file_->set_attribute(dataset(name), kChecksum, std::bit_cast<long long>(checkpoint_checksum(data, bytes)));
   arrays_.append(name);
   arrays_.push_back('\n');
 }
@@ -124,14 +123,11 @@ void CheckpointReader::verify() const {
     };
     if (!file_.exists(d) || !file_.has_attribute(d, kChecksum))
       throw corrupt("is missing or has lost its checksum");
-    const long long stored = file_.read_int_attribute(d, kChecksum);
+    const auto stored = std::bit_cast<std::uint64_t>(file_.read_int_attribute(d, kChecksum));
     const auto bytes = file_.read_raw(d);
     const std::uint64_t h = checkpoint_checksum(bytes.data(), bytes.size());
-    long long now;
-    std::memcpy(&now, &h, sizeof h);
-    if (now != stored)
-      throw corrupt(fmt::format("does not match its checksum (written {:016x}, read {:016x})",
-                                static_cast<unsigned long long>(stored), h));
+    if (h != stored)
+      throw corrupt(fmt::format("does not match its checksum (written {:016x}, read {:016x})", stored, h));
   }
 }
 

@@ -5,6 +5,7 @@
 #include "coupling/scenarios/reference.hpp"
 #include "coupling/step/stages.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
@@ -156,6 +157,16 @@ DragRunResult run_drag(const DragRunConfig& cfg) {
   r.hydrodynamic_radius = hydrodynamic_radius(r.drag, r.superficial_velocity, nu, N);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
+}
+
+int smallest_calibration_box(double target_radius) {
+  return int(std::floor(2 * target_radius)) + 5;
+}
+
+int calibration_box(double target_radius, double edge_over_radius) {
+  // ceil(2A) + 5: the smallest box, and one more where 2A is not whole (the inside calibration's rule).
+  return std::max(
+      {int(std::lround(edge_over_radius * target_radius)), int(std::ceil(2 * target_radius)) + 5, 8});
 }
 
 CalibrationResult calibrate(const CalibrationConfig& cfg) {

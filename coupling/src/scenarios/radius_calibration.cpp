@@ -79,8 +79,7 @@ double calibrated_input_radius(const RadiusCalibrationKey& key, std::ostream* lo
   }
   CalibrationConfig cc;
   cc.target_radius = key.radius;
-  // Box 4A, and at least 2A + 5 (calibrate() needs a sphere diameter below box - 4).
-  cc.run.box = std::max(int(std::lround(4 * key.radius)), int(std::ceil(2 * key.radius)) + 5);
+  cc.run.box = calibration_box(key.radius, 4);
   cc.run.nu = key.nu;
   cc.run.kernel = key.kernel;
   cc.run.marker_spacing = key.marker_spacing;

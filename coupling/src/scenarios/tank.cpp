@@ -236,7 +236,8 @@ void print_tank_setup(std::ostream& os, const TankConfig& c, const TankGeometry&
         c.impeller_over_radius == d.impeller_over_radius && c.height_over_width == d.height_over_width &&
         c.impeller_over_width == d.impeller_over_width &&
         c.impeller_volume_over_width3 == d.impeller_volume_over_width3 && c.radius == d.radius &&
-        g.nu == 0.003 && c.revolutions == d.revolutions && same_kinds();
+        c.nu == d.nu && c.steps_per_revolution == d.steps_per_revolution && c.revolutions == d.revolutions &&
+        same_kinds();
     if (as_preset)
       os << "  " << kDemoSimilarity << "\n";
     else
@@ -608,11 +609,9 @@ TankState make_tank_state(const TankConfig& c, const TankGeometry& g, std::ostre
 }
 
 TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
-  TankConfig c = c_in;
-  if (o.revolutions) {
-    c.revolutions = *o.revolutions;
-    c.run.steps = std::llround(c.revolutions * tank_geometry(c).steps_per_revolution);
-  }
+  // The run's length is the case's: --revolutions is the override tank.revolutions (read_tank),
+  // so that the resolved case holds it.
+  const TankConfig& c = c_in;
   const TankGeometry g = tank_geometry(c);
   if (o.log) {
     print_tank_setup(*o.log, c, g);

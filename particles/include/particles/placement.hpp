@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <random>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 namespace lbmix::particles {
@@ -31,10 +32,16 @@ private:
   std::mt19937_64 engine_;
 };
 
+// What random_sequential_addition throws when the spheres do not fit (callers turn it into their
+// own message about their inputs).
+struct PlacementError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // Places spheres of the given radii, in order, at uniformly random centres in the region
 // [region_lo, region_hi] (intersected with the positions where the sphere fits between the walls
 // of `box`; periodic axes wrap), each clear of all earlier ones by at least `min_gap` (periodic
-// images included). Throws std::runtime_error if a sphere finds no place in `max_attempts` tries
+// images included). Throws PlacementError if a sphere finds no place in `max_attempts` tries
 // (the region is too full: RSA jams near a packing fraction of 0.38).
 std::vector<Eigen::Vector3d> random_sequential_addition(std::span<const double> radii, const Box& box,
                                                         const Eigen::Vector3d& region_lo,

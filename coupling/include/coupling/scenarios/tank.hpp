@@ -130,7 +130,6 @@ struct TankRunOptions {
   std::filesystem::path output;
   bool overwrite = false;
   bool resume = false;
-  std::optional<double> revolutions; // --revolutions: overrides the case's
   std::ostream* log = nullptr;
   std::filesystem::path json;
 };
