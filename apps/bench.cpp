@@ -13,6 +13,7 @@
 #include <map>
 #include <omp.h>
 #include <stdexcept>
+#include <string>
 
 namespace lbmix::apps {
 
@@ -21,6 +22,7 @@ struct LbmOptions {
   lbm::BenchmarkConfig cfg;
   std::string precision = "double";
   std::string collision = "trt";
+  std::string prefetch = "auto";
   std::string json;
 };
 struct IbmOptions {
@@ -64,9 +66,9 @@ void register_bench(CLI::App& app, Action& action) {
   lb->add_flag("--thread-scan", lbm_opt.cfg.thread_scan,
                "Also measure 1..threads-1 threads and report both speed-ups (MLUPS and bandwidth)");
   lb->add_flag("--force", lbm_opt.cfg.with_force, "Include the Guo force field in the update");
-  lb->add_option(
-        "--prefetch-bytes", lbm_opt.cfg.prefetch_bytes,
-        "Software prefetch distance of the step [bytes]; 0: none. The same lattice without it is timed too")
+  lb->add_option("--prefetch-bytes", lbm_opt.prefetch,
+                 "Software prefetch distance of the step [bytes], 0 (none) to 65536, or auto (chosen per "
+                 "step parity from the lattice's own timed steps). The same lattice without it is timed too")
       ->capture_default_str();
   lb->add_option("--json", lbm_opt.json, "Write the figures to this JSON file");
   lb->callback([&action] {
@@ -74,6 +76,21 @@ void register_bench(CLI::App& app, Action& action) {
       auto& o = lbm_opt;
       check_json_path(o.json);
       o.cfg.collision = lbm::collision_from_string(o.collision);
+      if (o.prefetch == "auto")
+        o.cfg.prefetch_bytes = lbm::prefetch_auto;
+      else {
+        std::size_t used = 0;
+        long long v = -2;
+        try {
+          v = std::stoll(o.prefetch, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != o.prefetch.size() || o.prefetch.empty() || v < 0 || v > 65536)
+          throw coupling::InputError(
+              fmt::format("--prefetch-bytes {}: accepted: auto, or 0 (none) to 65536 bytes", o.prefetch));
+        o.cfg.prefetch_bytes = int(v);
+      }
       o.cfg.precision = o.precision == "float"  ? lbm::BenchPrecision::Float
                         : o.precision == "both" ? lbm::BenchPrecision::Both
                                                 : lbm::BenchPrecision::Double;

@@ -1,5 +1,6 @@
 lbmix_add_library(lbm
   SOURCES src/aligned_buffer.cpp src/config.cpp src/lattice.cpp src/memory_bandwidth.cpp src/benchmark.cpp
+          src/prefetch_tuner.cpp
   PUBLIC_DEPS OpenMP::OpenMP_CXX
   PRIVATE_DEPS fmt::fmt)
 # The u* sampling works on GCC vector types (8 cells) through lambdas local to the file; without

@@ -22,7 +22,8 @@ struct Measured {
   double mlups_mean; // all blocks
   double seconds;
   double bytes_per_cell_storage;
-  double huge_page_fraction; // of the lattice's arrays in transparent huge pages (aligned_buffer.hpp)
+  double huge_page_fraction;       // of the lattice's arrays in transparent huge pages (aligned_buffer.hpp)
+  int prefetch_even, prefetch_odd; // the distances the timed steps took (bytes)
 };
 
 template <class Real>
@@ -49,6 +50,11 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
     lat.fill_force({1e-6, 0.0, 0.0});
   for (int s = 0; s < 2; ++s) // warm-up: one A/B pair
     lat.step();
+  // A tuned prefetch distance: the warm-up goes on until both parities have their choice (an even
+  // number of steps: the tuner's rounds are whole pairs).
+  if (const auto* tuner = lat.prefetch_tuner())
+    while (tuner->tuning(0) || tuner->tuning(1))
+      lat.step();
   // Timed in blocks of even length; the best block is reported, as STREAM reports its best
   // repetition, so that both sides of the roofline ratio are measured the same way on a shared,
   // noisy machine. The mean over all blocks is reported too.
@@ -67,8 +73,13 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
   const double cells = double(lat.cells());
   // The lattice is the only large allocation alive here: the process's huge pages are its own.
   const double huge = std::min(1.0, double(anon_huge_page_bytes()) / double(lat.memory_bytes()));
-  return {cells * per_block / best * 1e-6, cells * per_block * blocks / sec * 1e-6, sec,
-          Lattice<Real>::bytes_per_cell(lc), huge};
+  return {cells * per_block / best * 1e-6,
+          cells * per_block * blocks / sec * 1e-6,
+          sec,
+          Lattice<Real>::bytes_per_cell(lc),
+          huge,
+          lat.prefetch_bytes(0),
+          lat.prefetch_bytes(1)};
 }
 
 Measured time_precision(const BenchmarkConfig& cfg, bool use_float, int prefetch_bytes) {
@@ -131,13 +142,17 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
       log(fmt::format("  lattice {}^3 {} {} ...", cfg.size, name, to_string(cfg.collision)));
       const Measured m = time_precision(cfg, use_float, cfg.prefetch_bytes);
       log(fmt::format(
-          "  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s); {:.0f} % of the lattice in huge pages", m.mlups,
-          m.mlups_mean, m.seconds, 100.0 * m.huge_page_fraction));
+          "  {:.1f} MLUPS best block, {:.1f} mean ({:.2f} s); {:.0f} % of the lattice in huge pages; "
+          "software prefetch {} / {} B at even / odd time{}",
+          m.mlups, m.mlups_mean, m.seconds, 100.0 * m.huge_page_fraction, m.prefetch_even, m.prefetch_odd,
+          cfg.prefetch_bytes == prefetch_auto ? " (tuned)" : ""));
       if (t != threads) {
         out.emplace_back(fmt::format("mlups_{}{}", name, suffix), m.mlups);
         return m.mlups;
       }
-      if (cfg.prefetch_bytes > 0) {
+      out.emplace_back(fmt::format("prefetch_bytes_even_{}", name), m.prefetch_even);
+      out.emplace_back(fmt::format("prefetch_bytes_odd_{}", name), m.prefetch_odd);
+      if (cfg.prefetch_bytes != 0) {
         const Measured n = time_precision(cfg, use_float, 0);
         log(fmt::format("  without software prefetch: {:.1f} MLUPS best block", n.mlups));
         out.emplace_back(fmt::format("mlups_{}_no_prefetch", name), n.mlups);

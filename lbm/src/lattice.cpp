@@ -4,6 +4,7 @@
 #include "row_lanes.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -322,27 +323,36 @@ void Lattice<Real>::step(const VelocitySample& sample) {
 template <class Real>
 void Lattice<Real>::step_impl(const VelocitySample* sample) {
   const bool force = cfg_.with_force, store = cfg_.store_velocity;
+  const int parity = int(time_ % 2);
+  const int pf = prefetch_bytes(parity);
+  const bool tune = cfg_.prefetch_bytes == prefetch_auto;
+  const auto t0 = tune ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   switch (cfg_.collision.kind) {
   case CollisionKind::BGK:
   case CollisionKind::TRT:
     if (force)
-      store ? run_step<detail::Trt, true, true>(sample) : run_step<detail::Trt, true, false>(sample);
+      store ? run_step<detail::Trt, true, true>(sample, pf) : run_step<detail::Trt, true, false>(sample, pf);
     else
-      store ? run_step<detail::Trt, false, true>(sample) : run_step<detail::Trt, false, false>(sample);
+      store ? run_step<detail::Trt, false, true>(sample, pf)
+            : run_step<detail::Trt, false, false>(sample, pf);
     break;
   case CollisionKind::MRT:
     if (force)
-      store ? run_step<detail::Mrt, true, true>(sample) : run_step<detail::Mrt, true, false>(sample);
+      store ? run_step<detail::Mrt, true, true>(sample, pf) : run_step<detail::Mrt, true, false>(sample, pf);
     else
-      store ? run_step<detail::Mrt, false, true>(sample) : run_step<detail::Mrt, false, false>(sample);
+      store ? run_step<detail::Mrt, false, true>(sample, pf)
+            : run_step<detail::Mrt, false, false>(sample, pf);
     break;
   }
+  if (tune)
+    prefetch_tuner_.record(parity,
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   ++time_;
 }
 
 template <class Real>
 template <class Op, bool Force, bool StoreU>
-void Lattice<Real>::run_step(const VelocitySample* sample) {
+void Lattice<Real>::run_step(const VelocitySample* sample, int prefetch_bytes) {
   const auto params = detail::make_params<Real>(cfg_.collision);
   const Geometry geo = make_geometry<Real>(cfg_, stride_);
   const int nx = cfg_.size[0], ny = cfg_.size[1], nz = cfg_.size[2];
@@ -355,7 +365,7 @@ void Lattice<Real>::run_step(const VelocitySample* sample) {
   Real* uy = StoreU ? velocity_[1].data() : nullptr;
   Real* uz = StoreU ? velocity_[2].data() : nullptr;
 
-  const std::ptrdiff_t prefetch = std::ptrdiff_t(cfg_.prefetch_bytes) / std::ptrdiff_t(sizeof(Real));
+  const std::ptrdiff_t prefetch = std::ptrdiff_t(prefetch_bytes) / std::ptrdiff_t(sizeof(Real));
   // The neighbour step's link patterns (offsets relative to the segment's first cell, wall terms)
   // depend on a row only through its class along y and z (first, interior, last) and on the x
   // segment (first cell, interior, last cell): the lattice's 27 classes (links_). Lattices thinner

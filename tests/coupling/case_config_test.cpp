@@ -206,6 +206,8 @@ TEST(CaseConfig, ReferenceFileHasNoUnknownKeyAndEqualsTheDefaults) {
   EXPECT_EQ(lc.collision.mrt.s_q, sc.lattice.collision.mrt.s_q);
   EXPECT_EQ(lc.collision.mrt.s_pi, sc.lattice.collision.mrt.s_pi);
   EXPECT_EQ(lc.collision.mrt.s_m, sc.lattice.collision.mrt.s_m);
+  EXPECT_EQ(lc.prefetch_bytes, sc.lattice.prefetch_bytes);
+  EXPECT_EQ(lc.prefetch_bytes, lbm::prefetch_auto);
   EXPECT_EQ(ref.suspension.body_force, sc.body_force);
   EXPECT_EQ(ref.suspension.gravity, sc.gravity);
   EXPECT_EQ(ref.suspension.kernel, sc.kernel);
@@ -292,6 +294,10 @@ const BadCase bad_cases[] = {
     {"wrong_type", "[run]\nsteps = \"many\"\n", "run.steps", "expected an integer"},
     {"not_a_choice", "[fluid]\ncollision = \"lbgk\"\n", "fluid.collision", "\"bgk\", \"trt\", \"mrt\""},
     {"tau_half", "[fluid]\ntau = 0.5\n", "fluid.tau = 0.5", "(0.5, 30]"},
+    {"prefetch_word", "[fluid]\nprefetch_bytes = \"fast\"\n", "fluid.prefetch_bytes = \"fast\"",
+     "[0, 65536] bytes or \"auto\""},
+    {"prefetch_negative", "[fluid]\nprefetch_bytes = -1\n", "fluid.prefetch_bytes = -1", "out of range"},
+    {"prefetch_float", "[fluid]\nprefetch_bytes = 256.0\n", "fluid.prefetch_bytes", "\"auto\""},
     {"nu_zero", "[fluid]\nnu = 0.0\n", "fluid.nu = 0", "(0, 9.83"},
     {"nu_negative", "[fluid]\nnu = -0.1\n", "fluid.nu = -0.1", "out of range"},
     {"nu_beyond_tau_30", "[fluid]\nnu = 10.0\n", "fluid.nu = 10", "tau = 3 nu + 1/2 <= 30"},
@@ -338,6 +344,24 @@ const BadCase bad_cases[] = {
 
 INSTANTIATE_TEST_SUITE_P(CaseConfig, BadInput, ::testing::ValuesIn(bad_cases),
                          [](const auto& info) { return std::string(info.param.name); });
+
+// fluid.prefetch_bytes: bytes or "auto" (the default), recorded as given; a continuation may change
+// it (where the step looks ahead, never what it computes), so the case identity leaves it out.
+TEST(CaseConfig, PrefetchDistanceIsBytesOrAutoAndNotPartOfTheCase) {
+  const auto fixed = read_case_string("[fluid]\nprefetch_bytes = 128\n", "fixed.toml");
+  EXPECT_EQ(fixed.suspension.lattice.prefetch_bytes, 128);
+  EXPECT_TRUE(contains(fixed.resolved_toml, "prefetch_bytes = 128"));
+  const auto none = read_case_string("[fluid]\nprefetch_bytes = 0\n", "none.toml");
+  EXPECT_EQ(none.suspension.lattice.prefetch_bytes, 0);
+  const auto tuned = read_case_string("[fluid]\nprefetch_bytes = \"auto\"\n", "auto.toml");
+  EXPECT_EQ(tuned.suspension.lattice.prefetch_bytes, lbm::prefetch_auto);
+  EXPECT_TRUE(contains(tuned.resolved_toml, "prefetch_bytes = \"auto\"")) << tuned.resolved_toml;
+  const auto back = read_case_string(tuned.resolved_toml, "resolved.toml");
+  EXPECT_EQ(back.suspension.lattice.prefetch_bytes, lbm::prefetch_auto);
+  EXPECT_EQ(case_identity(fixed.resolved_toml), case_identity(tuned.resolved_toml));
+  const auto other = read_case_string("[fluid]\nprefetch_bytes = 128\ntau = 0.7\n", "other.toml");
+  EXPECT_NE(case_identity(fixed.resolved_toml), case_identity(other.resolved_toml));
+}
 
 TEST(CaseConfig, AllProblemsReportedAtOnce) {
   const std::string msg = problem_of("[fluid]\ntau = 0.4\n[ibm]\nkernel = \"gauss\"\nspacing = 1\n");

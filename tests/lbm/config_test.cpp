@@ -1,7 +1,7 @@
 #include "lbm/lattice.hpp"
 
-#include <gtest/gtest.h>
 #include <cmath>
+#include <gtest/gtest.h>
 #include <stdexcept>
 #include <string>
 
@@ -61,30 +61,47 @@ TEST(Config, PrefetchDistanceRange) {
   EXPECT_NE(error_of(cfg).find("accepted: 0 (none) to 65536"), std::string::npos);
   cfg.prefetch_bytes = 65537;
   EXPECT_THROW(Lattice<double>{cfg}, std::invalid_argument);
+  cfg.prefetch_bytes = -2;
+  EXPECT_NE(error_of(cfg).find("or -1 (auto"), std::string::npos);
   cfg.prefetch_bytes = 0;
   EXPECT_EQ(error_of(cfg), "");
+  cfg.prefetch_bytes = prefetch_auto;
+  EXPECT_EQ(error_of(cfg), "");
+  EXPECT_EQ(LatticeConfig{}.prefetch_bytes, prefetch_auto); // the default
 }
 
-// Prefetching changes where the step looks ahead, never what it computes.
+// Prefetching changes where the step looks ahead, never what it computes: a fixed distance, none,
+// and the tuned one (the default: every candidate in its rounds, then its choice) give the same bits.
 TEST(Config, PrefetchKeepsTheBits) {
   LatticeConfig cfg;
   cfg.size = {37, 20, 9};
   cfg.boundaries.faces[ZMinus].type = cfg.boundaries.faces[ZPlus].type = FaceType::Wall;
   cfg.boundaries.faces[ZPlus].velocity = {0.02, 0.0, 0.0};
-  LatticeConfig none = cfg;
+  LatticeConfig none = cfg, fixed = cfg;
   none.prefetch_bytes = 0;
-  Lattice<double> a(cfg), b(none);
-  for (auto* l : {&a, &b}) {
+  fixed.prefetch_bytes = 256;
+  ASSERT_EQ(cfg.prefetch_bytes, prefetch_auto);
+  Lattice<double> a(cfg), b(none), c(fixed);
+  ASSERT_NE(a.prefetch_tuner(), nullptr);
+  EXPECT_EQ(b.prefetch_tuner(), nullptr);
+  EXPECT_EQ(c.prefetch_bytes(1), 256);
+  for (auto* l : {&a, &b, &c}) {
     l->fill_force({1e-5, -2e-5, 0.0});
     l->initialise([](int x, int y, int z) {
       return Macroscopic<double>{1.0 + 0.001 * x, {0.01 * std::sin(0.3 * y), 0.0, 0.002 * z}};
     });
   }
-  for (int s = 0; s < 3; ++s) {
+  const int steps = PrefetchTuner::tuning_steps + 3;
+  for (int s = 0; s < steps; ++s) {
     a.step();
     b.step();
+    c.step();
   }
+  EXPECT_FALSE(a.prefetch_tuner()->tuning(0));
+  EXPECT_FALSE(a.prefetch_tuner()->tuning(1));
   for (int slot = 0; slot < d3q19::Q; ++slot)
-    for (std::size_t i = 0; i < a.cells(); ++i)
+    for (std::size_t i = 0; i < a.cells(); ++i) {
       ASSERT_EQ(a.storage(slot)[i], b.storage(slot)[i]);
+      ASSERT_EQ(c.storage(slot)[i], b.storage(slot)[i]);
+    }
 }

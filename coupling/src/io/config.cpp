@@ -456,6 +456,34 @@ long long ConfigReader::get_int(std::string_view key_sv, std::optional<long long
   return v;
 }
 
+std::optional<long long> ConfigReader::get_int_or_word(std::string_view key_sv, std::string_view word,
+                                                       std::optional<long long> def, long long min,
+                                                       long long max, std::string_view unit) {
+  const std::string key(key_sv);
+  const std::string accepted =
+      fmt::format("an integer in [{}, {}]{}{} or \"{}\"", min, max, unit.empty() ? "" : " ", unit, word);
+  const toml::node* n = impl_->lookup(key, true, accepted);
+  std::optional<long long> v = def;
+  if (n != nullptr) {
+    if (const auto* str = n->as_string(); str != nullptr && str->get() == word)
+      v = std::nullopt;
+    else if (const auto* i = n->as_integer(); i != nullptr && i->get() >= min && i->get() <= max)
+      v = i->get();
+    else {
+      impl_->problem(key, n,
+                     n->as_integer() != nullptr
+                         ? fmt::format("{} = {} is out of range; accepted {}", key, show(*n), accepted)
+                         : fmt::format("{} = {} is not accepted: expected {}", key, show(*n), accepted));
+      return def;
+    }
+  }
+  if (v)
+    impl_->record(key, static_cast<int64_t>(*v));
+  else
+    impl_->record(key, std::string(word));
+  return v;
+}
+
 bool ConfigReader::get_bool(std::string_view key_sv, std::optional<bool> def) {
   const std::string key(key_sv);
   const toml::node* n = impl_->lookup(key, def.has_value(), "true or false");

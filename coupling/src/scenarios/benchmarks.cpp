@@ -21,7 +21,9 @@ struct Timing {
   double step_s = 0, fluid_s = 0, ibm_s = 0, particles_s = 0;
   double fluid_only_s = 0; // one plain Lattice::step of the same lattice (no IB sampling)
   std::vector<std::pair<std::string, double>> stages;
-  StepReport::IbParts ib; // the IB forcing's parts, summed over the timed steps
+  StepReport::IbParts ib;         // the IB forcing's parts, summed over the timed steps
+  int prefetch_bytes[2] = {0, 0}; // the fluid step's software prefetch distance, even and odd time
+  int tuning_steps = 0;           // steps after the warm-up that tuned it (prefetch_tuner.hpp)
 };
 
 // Times `steps` coupled steps after `warmup` ones and as many plain fluid steps of the same lattice
@@ -32,6 +34,12 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
   TimeStep step = make_coupled_step(state);
   for (int k = 0; k < warmup; ++k)
     step.advance(state);
+  // A tuned prefetch distance (the default): the warm-up goes on until both parities have their
+  // choice, so that the timed steps, coupled and plain, run at it.
+  int tuning_steps = 0;
+  if (const auto* tuner = state.fluid->prefetch_tuner())
+    for (; tuner->tuning(0) || tuner->tuning(1); ++tuning_steps)
+      step.advance(state);
   TimeStep& timed = step;
   // Timers from zero for the timed steps.
   std::vector<double> before;
@@ -63,6 +71,9 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
   t.ibm_s = timed.group_seconds("ibm") - i0;
   t.particles_s = timed.group_seconds("particles") - p0;
   t.ib = ib;
+  t.prefetch_bytes[0] = state.fluid->prefetch_bytes(0);
+  t.prefetch_bytes[1] = state.fluid->prefetch_bytes(1);
+  t.tuning_steps = tuning_steps;
   for (std::size_t k = 0; k < timed.timers().size(); ++k)
     t.stages.emplace_back(timed.timers().name(k), timed.timers().seconds(k) - before[k]);
   if (log) {
@@ -139,6 +150,9 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
     out.emplace_back("ibm_particles_over_fluid" + suffix, (t.step_s - t.fluid_only_s) / t.fluid_only_s);
     out.emplace_back("step_over_fluid_only" + suffix, t.step_s / t.fluid_only_s);
     out.emplace_back("mlups" + suffix, cells / t.step_s / 1e6);
+    out.emplace_back("prefetch_bytes_even" + suffix, t.prefetch_bytes[0]);
+    out.emplace_back("prefetch_bytes_odd" + suffix, t.prefetch_bytes[1]);
+    out.emplace_back("prefetch_tuning_steps" + suffix, t.tuning_steps);
   };
   out.emplace_back("cells", cells);
   out.emplace_back("spheres", spheres);

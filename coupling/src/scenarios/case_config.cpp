@@ -130,11 +130,18 @@ void read_fluid(ConfigReader& r, SuspensionConfig& sc) {
   }
   read_collision_section(r, cc);
   sc.body_force = r.get_vec3("fluid.body_force", sc.body_force, -1.0, 1.0, "lattice force density");
-  sc.lattice.prefetch_bytes =
-      int(r.get_int("fluid.prefetch_bytes", sc.lattice.prefetch_bytes, 0, 65536, "bytes"));
+  read_prefetch_key(r, sc.lattice);
 }
 
 } // namespace
+
+void read_prefetch_key(ConfigReader& r, lbm::LatticeConfig& lc) {
+  const int pf = lc.prefetch_bytes;
+  const auto bytes = r.get_int_or_word("fluid.prefetch_bytes", "auto",
+                                       pf == lbm::prefetch_auto ? std::nullopt : std::optional<long long>(pf),
+                                       0, 65536, "bytes");
+  lc.prefetch_bytes = bytes ? int(*bytes) : lbm::prefetch_auto;
+}
 
 void read_collision_section(ConfigReader& r, lbm::CollisionConfig& cc) {
   const lbm::CollisionConfig def{};
@@ -311,11 +318,13 @@ void read_units(ConfigReader& r, CaseConfig& c) {
 } // namespace
 
 std::string case_identity(const std::string& toml) {
-  // Drops the keys that a continuation may change ([run] steps and intervals, [tank] revolutions);
-  // everything else must match.
+  // Drops the keys that a continuation may change ([run] steps and intervals, [tank] revolutions,
+  // [fluid] prefetch_bytes: where the step looks ahead, never what it computes); everything else
+  // must match.
   static const char* const kFree[] = {"steps", "checkpoint_interval", "checkpoint_wall_interval_s",
                                       "progress_interval_s"};
   static const char* const kFreeTank[] = {"revolutions"};
+  static const char* const kFreeFluid[] = {"prefetch_bytes"};
   std::string out, section;
   std::size_t pos = 0;
   while (pos < toml.size()) {
@@ -345,6 +354,9 @@ std::string case_identity(const std::string& toml) {
         drop(k);
     if (section == "[tank]")
       for (const char* k : kFreeTank)
+        drop(k);
+    if (section == "[fluid]")
+      for (const char* k : kFreeFluid)
         drop(k);
     if (!skip)
       out += line + "\n";

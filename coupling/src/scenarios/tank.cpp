@@ -323,6 +323,7 @@ TankConfig read_tank(const std::string& arg, const std::vector<std::string>& ove
   c.source = is_preset ? "preset " + arg : arg;
   read_tank_keys(r, c);
   read_collision_section(r, c.suspension.lattice.collision);
+  read_prefetch_key(r, c.suspension.lattice);
   read_ibm_section(r, c.suspension);
   read_particle_section(r, c.suspension, false);
   // [run]: the output defaults of a tank, a tenth of a revolution apart (set once the steps per

@@ -62,6 +62,9 @@ struct Boundaries {
   bool periodic(int axis) const { return faces[2 * axis].type == FaceType::Periodic; }
 };
 
+// LatticeConfig::prefetch_bytes: the distance tuned at run time (prefetch_tuner.hpp).
+inline constexpr int prefetch_auto = -1;
+
 struct LatticeConfig {
   std::array<int, 3> size{32, 32, 32};
   Boundaries boundaries{};
@@ -70,12 +73,13 @@ struct LatticeConfig {
   bool store_velocity = true; // each step writes the velocity of its collision to the velocity
                               // field (always allocated; compute_macroscopic fills it on demand)
   // Software prefetch distance of the step, bytes ahead in every population and force stream
-  // (0: none, the hardware prefetchers alone). A step walks 19 population streams (and 3 force
-  // streams) at once, more than the hardware prefetchers follow; `lbmix bench lbm` measures the
-  // gain (prefetch_speedup_*). On the AMD EPYC kind 256 B (4 lines, one chunk of double cells
-  // ahead) was best of 128 .. 1024 B once the collision lost its products by zero (512 B before:
-  // the faster kernel wants its lines sooner); float showed no clear optimum between 256 and 512.
-  int prefetch_bytes = 256;
+  // (0: none, the hardware prefetchers alone; prefetch_auto: chosen by the lattice from its own
+  // timed steps, per parity, among PrefetchTuner::candidates, prefetch_tuner.hpp). A step walks 19
+  // population streams (and 3 force streams) at once, more than the hardware prefetchers follow;
+  // `lbmix bench lbm` measures the gain (prefetch_speedup_*). The best distance is the machine's:
+  // on the AMD EPYC kind with AVX-512 256 B (4 lines, one chunk of double cells ahead) was best of
+  // 128 .. 1024 B once the collision lost its products by zero; on one without AVX-512, 128 B.
+  int prefetch_bytes = prefetch_auto;
 };
 
 // Throws std::invalid_argument with a message that names the offending setting and the

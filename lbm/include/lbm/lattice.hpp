@@ -16,6 +16,7 @@
 #include "lbm/aligned_buffer.hpp"
 #include "lbm/config.hpp"
 #include "lbm/d3q19.hpp"
+#include "lbm/prefetch_tuner.hpp"
 
 #include <array>
 #include <cstddef>
@@ -36,6 +37,14 @@ public:
   explicit Lattice(const LatticeConfig& cfg); // validates cfg; throws std::invalid_argument
 
   const LatticeConfig& config() const { return cfg_; }
+  // The software prefetch distance (bytes) the next step of this parity (0: even time, 1: odd)
+  // takes: the configured one, or the tuner's (prefetch_tuner(), null for a fixed distance).
+  int prefetch_bytes(int parity) const {
+    return cfg_.prefetch_bytes == prefetch_auto ? prefetch_tuner_.distance(parity) : cfg_.prefetch_bytes;
+  }
+  const PrefetchTuner* prefetch_tuner() const {
+    return cfg_.prefetch_bytes == prefetch_auto ? &prefetch_tuner_ : nullptr;
+  }
   std::array<int, 3> size() const { return cfg_.size; }
   std::size_t cells() const { return n_; }
   std::size_t index(int x, int y, int z) const {
@@ -138,7 +147,7 @@ private:
   void first_touch();
   void step_impl(const VelocitySample* sample);
   template <class Op, bool Force, bool StoreU>
-  void run_step(const VelocitySample* sample);
+  void run_step(const VelocitySample* sample, int prefetch_bytes);
   // populations() at the given parity of the step count (even: after an even number of steps).
   void populations_at(std::size_t idx, Real (&f)[d3q19::Q], bool even) const;
   // sample_row over every row, in parallel.
@@ -176,6 +185,7 @@ private:
   std::array<AlignedBuffer<Real>, 3> velocity_;
   std::array<AlignedBuffer<Real>, 3> force_;
   long long time_ = 0;
+  PrefetchTuner prefetch_tuner_; // used where cfg_.prefetch_bytes is prefetch_auto
   // Sampled steps: each z plane's share of the step's time (a running mean, 1 on average), which
   // balances the threads' blocks of planes; scratch for the partition.
   std::vector<double> plane_seconds_, plane_cost_, plane_took_;

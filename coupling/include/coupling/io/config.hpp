@@ -51,6 +51,11 @@ public:
                     std::string_view unit = "");
   long long get_int(std::string_view key, std::optional<long long> def, long long min, long long max,
                     std::string_view unit = "");
+  // An integer in [min, max] or the string `word` (returned as nullopt), never required: `def` is
+  // the default, nullopt for the word (fluid.prefetch_bytes: bytes or "auto").
+  std::optional<long long> get_int_or_word(std::string_view key, std::string_view word,
+                                           std::optional<long long> def, long long min, long long max,
+                                           std::string_view unit = "");
   bool get_bool(std::string_view key, std::optional<bool> def);
   std::string get_string(std::string_view key, std::optional<std::string> def);
   // A string that must be one of `choices`.

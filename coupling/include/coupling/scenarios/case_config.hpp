@@ -66,6 +66,9 @@ CaseConfig read_case_string(std::string_view toml_text, std::string source_name 
 // tau or body_force), [ibm], [particles] (gravity only if with_gravity), [run] (with the defaults
 // `def`; the slice index is checked against `size`).
 void read_collision_section(ConfigReader& r, lbm::CollisionConfig& cc);
+// fluid.prefetch_bytes: bytes ahead, 0 (none) to 65536, or "auto" (the default: tuned from the
+// step's own timings, lbm/prefetch_tuner.hpp); the case reader's and the tank's.
+void read_prefetch_key(ConfigReader& r, lbm::LatticeConfig& lc);
 void read_ibm_section(ConfigReader& r, SuspensionConfig& sc);
 void read_particle_section(ConfigReader& r, SuspensionConfig& sc, bool with_gravity);
 void read_run_section(ConfigReader& r, RunControl& rc, const std::array<int, 3>& size, const RunControl& def);
