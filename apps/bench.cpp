@@ -3,6 +3,7 @@
 #include "coupling/errors.hpp"
 #include "coupling/scenarios/benchmarks.hpp"
 #include "coupling/step/system_state.hpp"
+#include "lbm/prefetch_tuner.hpp"
 #include "particles/placement.hpp"
 #include "subcommands.hpp"
 
@@ -70,6 +71,10 @@ void register_bench(CLI::App& app, Action& action) {
                  "Software prefetch distance of the step [bytes], 0 (none) to 65536, or auto (chosen per "
                  "step parity from the lattice's own timed steps). The same lattice without it is timed too")
       ->capture_default_str();
+  lb->add_flag(
+      "--prefetch-scan", lbm_opt.cfg.prefetch_scan,
+      "Also time a lattice at each candidate prefetch distance and a tuned one, stepped in turn one "
+      "step each (prefetch_scan_*: median MLUPS of even and odd steps, the tuned over the best fixed)");
   lb->add_option("--json", lbm_opt.json, "Write the figures to this JSON file");
   lb->callback([&action] {
     action = [] {
@@ -99,12 +104,15 @@ void register_bench(CLI::App& app, Action& action) {
         // against the memory this machine has: a --size 1024 ended in std::bad_alloc (exit 1).
         const double real = o.cfg.precision == lbm::BenchPrecision::Float ? 4.0 : 8.0;
         const double cells = std::pow(double(o.cfg.size), 3.0);
-        const double need = cells * real * (19 + 6), have = coupling::available_memory_bytes();
+        // (--prefetch-scan: a lattice per candidate and a tuned one at once)
+        const double lattices = o.cfg.prefetch_scan ? double(lbm::PrefetchTuner::candidates.size() + 1) : 1.0;
+        const double need = lattices * cells * real * (19 + 6), have = coupling::available_memory_bytes();
         if (need > 0.9 * have)
           throw coupling::InputError(fmt::format(
-              "--size {}: the lattice needs about {:.1f} GB, more than 90 % of the {:.1f} GB available; "
+              "--size {}: the {} about {:.1f} GB, more than 90 % of the {:.1f} GB available; "
               "accepted here: --size up to {}",
-              o.cfg.size, need / 1e9, have / 1e9, int(std::cbrt(0.9 * have / (real * 25)))));
+              o.cfg.size, o.cfg.prefetch_scan ? "lattices of the prefetch scan need" : "lattice needs",
+              need / 1e9, have / 1e9, int(std::cbrt(0.9 * have / (lattices * real * 25)))));
       }
       o.cfg.log = &std::cout;
       const int threads = o.cfg.threads > 0 ? o.cfg.threads : omp_get_max_threads();

@@ -8,7 +8,9 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <omp.h>
 #include <ostream>
 #include <stdexcept>
@@ -26,8 +28,7 @@ struct Measured {
   int prefetch_even, prefetch_odd; // the distances the timed steps took (bytes)
 };
 
-template <class Real>
-Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
+LatticeConfig bench_config(const BenchmarkConfig& cfg, int prefetch_bytes) {
   LatticeConfig lc;
   lc.prefetch_bytes = prefetch_bytes;
   lc.size = {cfg.size, cfg.size, cfg.size};
@@ -36,9 +37,13 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
   lc.collision.tau = cfg.tau;
   lc.with_force = cfg.with_force;
   lc.store_velocity = false;
-  Lattice<Real> lat(lc);
+  return lc;
+}
+
+// A smooth, non-trivial flow (Taylor-Green cells) so the arithmetic is representative.
+template <class Real>
+void bench_initialise(Lattice<Real>& lat, const BenchmarkConfig& cfg) {
   const double k = 2.0 * M_PI / cfg.size;
-  // A smooth, non-trivial flow (Taylor-Green cells) so the arithmetic is representative.
   lat.initialise([&](int x, int y, int z) {
     Macroscopic<Real> m{};
     m.rho = Real(1);
@@ -48,6 +53,13 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
   });
   if (cfg.with_force)
     lat.fill_force({1e-6, 0.0, 0.0});
+}
+
+template <class Real>
+Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
+  const LatticeConfig lc = bench_config(cfg, prefetch_bytes);
+  Lattice<Real> lat(lc);
+  bench_initialise(lat, cfg);
   for (int s = 0; s < 2; ++s) // warm-up: one A/B pair
     lat.step();
   // A tuned prefetch distance: the warm-up goes on until both parities have their choice (an even
@@ -80,6 +92,75 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
           huge,
           lat.prefetch_bytes(0),
           lat.prefetch_bytes(1)};
+}
+
+// --prefetch-scan: a lattice at each of the tuner's candidate distances and one tuned, stepped in
+// turn one step at a time (so that every spell of a shared machine falls on all of them alike),
+// the median MLUPS of their even and of their odd steps.
+template <class Real>
+void prefetch_scan(const BenchmarkConfig& cfg, const char* name,
+                   std::vector<std::pair<std::string, double>>& out,
+                   const std::function<void(const std::string&)>& log) {
+  std::vector<int> dist(PrefetchTuner::candidates.begin(), PrefetchTuner::candidates.end());
+  dist.push_back(prefetch_auto);
+  std::vector<std::unique_ptr<Lattice<Real>>> lats;
+  for (int d : dist) {
+    lats.push_back(std::make_unique<Lattice<Real>>(bench_config(cfg, d)));
+    bench_initialise(*lats.back(), cfg);
+  }
+  for (auto& l : lats) { // warm-up: one A/B pair; the tuned one's rounds
+    l->step();
+    l->step();
+    if (const auto* tuner = l->prefetch_tuner())
+      while (tuner->tuning(0) || tuner->tuning(1))
+        l->step();
+  }
+  const int rounds = std::max(3, (cfg.steps + 1) / 2);
+  std::vector<std::array<std::vector<double>, 2>> sec(lats.size());
+  for (int r = 0; r < rounds; ++r)
+    for (std::size_t k = 0; k < lats.size(); ++k)
+      for (int parity = 0; parity < 2; ++parity) {
+        const auto t0 = std::chrono::steady_clock::now();
+        lats[k]->step();
+        sec[k][parity].push_back(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+  const double cells = double(lats.front()->cells());
+  auto median_mlups = [&](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return cells / v[v.size() / 2] * 1e-6;
+  };
+  double best_fixed[2] = {0.0, 0.0}, tuned[2] = {0.0, 0.0};
+  int best_bytes[2] = {0, 0};
+  for (std::size_t k = 0; k < lats.size(); ++k) {
+    const bool is_auto = dist[k] == prefetch_auto;
+    const std::string label = is_auto ? std::string("auto") : fmt::format("{}", dist[k]);
+    double m[2];
+    for (int parity = 0; parity < 2; ++parity) {
+      m[parity] = median_mlups(sec[k][parity]);
+      out.emplace_back(fmt::format("prefetch_scan_mlups_{}_{}_{}", name, parity ? "odd" : "even", label),
+                       m[parity]);
+      if (is_auto)
+        tuned[parity] = m[parity];
+      else if (m[parity] > best_fixed[parity]) {
+        best_fixed[parity] = m[parity];
+        best_bytes[parity] = dist[k];
+      }
+    }
+    log(fmt::format("  prefetch {:>4}{}: {:.1f} MLUPS even, {:.1f} odd (medians of {} steps each)", label,
+                    is_auto
+                        ? fmt::format(" ({} / {} B)", lats[k]->prefetch_bytes(0), lats[k]->prefetch_bytes(1))
+                        : std::string(" B"),
+                    m[0], m[1], rounds));
+  }
+  for (int parity = 0; parity < 2; ++parity) {
+    const char* p = parity ? "odd" : "even";
+    out.emplace_back(fmt::format("prefetch_scan_best_fixed_bytes_{}_{}", name, p), best_bytes[parity]);
+    out.emplace_back(fmt::format("prefetch_scan_auto_bytes_{}_{}", name, p),
+                     lats.back()->prefetch_bytes(parity));
+    out.emplace_back(fmt::format("prefetch_scan_auto_over_best_fixed_{}_{}", name, p),
+                     tuned[parity] / best_fixed[parity]);
+  }
 }
 
 Measured time_precision(const BenchmarkConfig& cfg, bool use_float, int prefetch_bytes) {
@@ -157,6 +238,11 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
         log(fmt::format("  without software prefetch: {:.1f} MLUPS best block", n.mlups));
         out.emplace_back(fmt::format("mlups_{}_no_prefetch", name), n.mlups);
         out.emplace_back(fmt::format("prefetch_speedup_{}", name), m.mlups / n.mlups);
+      }
+      if (cfg.prefetch_scan) {
+        log(fmt::format("  prefetch scan, {} lattices stepped in turn ...",
+                        PrefetchTuner::candidates.size() + 1));
+        use_float ? prefetch_scan<float>(cfg, name, out, log) : prefetch_scan<double>(cfg, name, out, log);
       }
       out.emplace_back(fmt::format("mlups_mean_{}", name), m.mlups_mean);
       out.emplace_back(fmt::format("bytes_per_cell_{}", name), m.bytes_per_cell_storage);

@@ -49,6 +49,9 @@ expect "--revolutions = nan; accepted: (0, 1e6]" tank demo --revolutions nan
 expect "--packing-fraction = 0; accepted: [0.001, 0.35]" bench particles --spheres 10 --packing-fraction 0
 expect "--steps = 0; accepted: >= 1" bench particles --steps 0
 expect "the lattice needs about" bench lbm --size 1024 --steps 1
+expect "the lattices of the prefetch scan need about" bench lbm --size 700 --steps 1 --prefetch-scan
+expect "--prefetch-bytes fast: accepted: auto, or 0 (none) to 65536 bytes" bench lbm --prefetch-bytes fast
+expect "fluid.prefetch_bytes = -1 is out of range" tank demo --set fluid.prefetch_bytes=-1
 expect "--size = 8; accepted: 11 to 512" bench ibm --size 8 --spheres 1 --radius 1
 expect "the mass_share values sum to 1.2" tank demo --set "tank.kinds=[{mass_share = 0.9}, {mass_share = 0.3}]"
 echo "$failures failure(s)"

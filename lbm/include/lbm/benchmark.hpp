@@ -23,6 +23,8 @@ struct BenchmarkConfig {
   bool with_force = false;  // include the Guo force field (24 or 12 B/cell more traffic)
   int prefetch_bytes = LatticeConfig{}.prefetch_bytes; // the lattice's software prefetch distance;
   // the same lattice without it is timed too, in the same run (prefetch_speedup_*)
+  bool prefetch_scan = false; // also each candidate distance and the tuned one, stepped in turn
+                              // (prefetch_scan_*; at the full thread count)
   std::size_t stream_bytes = std::size_t(1) << 30;
   std::ostream* log = nullptr; // progress lines
 };

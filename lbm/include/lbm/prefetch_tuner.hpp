@@ -2,8 +2,9 @@
 // The software prefetch distance of the fluid step chosen from the step's own timings
 // (LatticeConfig::prefetch_bytes = prefetch_auto, the default). The best distance depends on the
 // machine, not on the case: on the AMD EPYC kind with AVX-512 (Zen 5) 256 B ahead was best and the
-// neighbour step ran 2.2-2.4 times slower without; on an AMD EPYC without AVX-512 (family 25) the
-// step with a force field ran 10-25 % faster at 128 B than at 256 B in its local (even) step. The
+// neighbour step ran 2.2-2.4 times slower without; on an AMD EPYC without AVX-512 (family 25)
+// 128 B ran the local (even) step 9-30 % and the neighbour (odd) step 1-24 % faster than 256 B
+// (152^3 double lattices stepped in turn, one step each, in 7 runs, with and without a force). The
 // distance changes where the step looks ahead, never what it computes: every choice gives the same
 // bits, so choosing it from timings keeps the results independent of the machine's noise.
 //

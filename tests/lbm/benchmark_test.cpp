@@ -1,0 +1,68 @@
+// `lbmix bench lbm`'s figures (lbm/benchmark.hpp): the names checks rely on and their bounds, not
+// their speed (benchmarks measure speed; tests do not time).
+#include "lbm/benchmark.hpp"
+#include "lbm/prefetch_tuner.hpp"
+
+#include <algorithm>
+#include <gtest/gtest.h>
+#include <map>
+#include <string>
+
+using namespace lbmix::lbm;
+
+namespace {
+std::map<std::string, double> figures(const BenchmarkConfig& cfg) {
+  std::map<std::string, double> m;
+  for (const auto& [k, v] : run_benchmark(cfg))
+    m[k] = v;
+  return m;
+}
+std::string key(const std::string& a, const std::string& b, const std::string& c = "") {
+  return a + b + c;
+}
+bool is_candidate(double bytes) {
+  const auto& c = PrefetchTuner::candidates;
+  return std::find(c.begin(), c.end(), int(bytes)) != c.end();
+}
+} // namespace
+
+// The default (tuned) distance reports what the timed steps took; the scan reports every candidate
+// and the tuned lattice, each parity, with the tuned one's choice among the candidates.
+TEST(LbmBenchmark, TunedDistanceAndPrefetchScanAreReported) {
+  BenchmarkConfig cfg;
+  cfg.size = 12;
+  cfg.steps = 4;
+  cfg.with_force = true;
+  cfg.prefetch_scan = true;
+  cfg.stream_bytes = std::size_t(1) << 22;
+  const auto f = figures(cfg);
+  for (const char* p : {"even", "odd"}) {
+    const std::string par(p);
+    ASSERT_TRUE(f.count(key("prefetch_bytes_", par, "_double"))) << p;
+    EXPECT_TRUE(is_candidate(f.at(key("prefetch_bytes_", par, "_double")))) << p;
+    for (int d : PrefetchTuner::candidates) {
+      std::string bytes(1, '_');
+      bytes += std::to_string(d);
+      EXPECT_GT(f.at(key("prefetch_scan_mlups_double_", par, bytes)), 0.0) << p << " " << d;
+    }
+    EXPECT_GT(f.at(key("prefetch_scan_mlups_double_", par, "_auto")), 0.0) << p;
+    EXPECT_TRUE(is_candidate(f.at(key("prefetch_scan_auto_bytes_double_", par)))) << p;
+    EXPECT_TRUE(is_candidate(f.at(key("prefetch_scan_best_fixed_bytes_double_", par)))) << p;
+    EXPECT_GT(f.at(key("prefetch_scan_auto_over_best_fixed_double_", par)), 0.0) << p;
+  }
+  EXPECT_TRUE(f.count("mlups_double_no_prefetch"));
+  EXPECT_GT(f.at("roofline_fraction"), 0.0);
+}
+
+// A fixed distance is what every step takes; no scan figures unless asked.
+TEST(LbmBenchmark, FixedDistanceIsTaken) {
+  BenchmarkConfig cfg;
+  cfg.size = 10;
+  cfg.steps = 2;
+  cfg.prefetch_bytes = 192;
+  cfg.stream_bytes = std::size_t(1) << 22;
+  const auto f = figures(cfg);
+  EXPECT_EQ(f.at("prefetch_bytes_even_double"), 192.0);
+  EXPECT_EQ(f.at("prefetch_bytes_odd_double"), 192.0);
+  EXPECT_EQ(f.count("prefetch_scan_mlups_double_even_auto"), 0u);
+}
