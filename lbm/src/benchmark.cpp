@@ -90,8 +90,8 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
           sec,
           Lattice<Real>::bytes_per_cell(lc),
           huge,
-          lat.prefetch_bytes(0),
-          lat.prefetch_bytes(1)};
+          lat.prefetch_bytes_chosen(0),
+          lat.prefetch_bytes_chosen(1)};
 }
 
 // --prefetch-scan: a lattice at each of the tuner's candidate distances and one tuned, stepped in
@@ -119,7 +119,8 @@ void prefetch_scan(const BenchmarkConfig& cfg, const char* name,
   std::vector<std::array<std::vector<double>, 2>> sec(lats.size());
   for (int r = 0; r < rounds; ++r)
     for (std::size_t k = 0; k < lats.size(); ++k)
-      for (int parity = 0; parity < 2; ++parity) {
+      for (int s = 0; s < 2; ++s) {
+        const int parity = int(lats[k]->time() % 2);
         const auto t0 = std::chrono::steady_clock::now();
         lats[k]->step();
         sec[k][parity].push_back(
@@ -148,16 +149,16 @@ void prefetch_scan(const BenchmarkConfig& cfg, const char* name,
       }
     }
     log(fmt::format("  prefetch {:>4}{}: {:.1f} MLUPS even, {:.1f} odd (medians of {} steps each)", label,
-                    is_auto
-                        ? fmt::format(" ({} / {} B)", lats[k]->prefetch_bytes(0), lats[k]->prefetch_bytes(1))
-                        : std::string(" B"),
+                    is_auto ? fmt::format(" ({} / {} B)", lats[k]->prefetch_bytes_chosen(0),
+                                          lats[k]->prefetch_bytes_chosen(1))
+                            : std::string(" B"),
                     m[0], m[1], rounds));
   }
   for (int parity = 0; parity < 2; ++parity) {
     const char* p = parity ? "odd" : "even";
     out.emplace_back(fmt::format("prefetch_scan_best_fixed_bytes_{}_{}", name, p), best_bytes[parity]);
     out.emplace_back(fmt::format("prefetch_scan_auto_bytes_{}_{}", name, p),
-                     lats.back()->prefetch_bytes(parity));
+                     lats.back()->prefetch_bytes_chosen(parity));
     out.emplace_back(fmt::format("prefetch_scan_auto_over_best_fixed_{}_{}", name, p),
                      tuned[parity] / best_fixed[parity]);
   }

@@ -177,6 +177,39 @@ TEST(Restart, ResumedRunRefusesAnotherCase) {
   EXPECT_EQ(H5File::open_read(dir.path() / "a" / "run.h5").dims("/series/global")[0], 2u); // untouched
 }
 
+// A checkpoint written before fluid.prefetch_bytes left the case identity (its identity holds
+// `prefetch_bytes = 256`, as every box case's did) is still this case's: the stored identity is
+// compared as this build computes it (DriverConfig::normalise_identity). Another value of a key
+// that stays in the identity is still refused after that.
+TEST(Restart, ACheckpointFromBeforeAKeyLeftTheIdentityIsAccepted) {
+  test::TempDir dir;
+  ASSERT_EQ(run(dir.path() / "a", 20, false).run.status, RunStatus::Completed);
+  const auto ck = dir.path() / "a" / "checkpoint.h5";
+  std::string id = H5File::open_read(ck).read_string_attribute("/", "identity");
+  const auto fluid = id.find("[fluid]\n");
+  ASSERT_NE(fluid, std::string::npos) << id;
+  ASSERT_EQ(id.find("prefetch_bytes"), std::string::npos) << id;
+  std::string old_id = id.substr(0, fluid + 8); // (append: GCC 12 warns on insert, -Wrestrict)
+  old_id.append("prefetch_bytes = 256\n").append(id, fluid + 8);
+  id = old_id;
+  H5File::open_rw(ck).set_attribute("/", "identity", id);
+  const auto r = run(dir.path() / "a", 40, true);
+  EXPECT_EQ(r.run.status, RunStatus::Completed);
+  EXPECT_EQ(r.run.steps_run, 20);
+  // The old identity with another viscosity: refused, naming it.
+  const auto nu = id.find("nu = ");
+  ASSERT_NE(nu, std::string::npos);
+  std::string other = id.substr(0, nu + 5);
+  other.append("9").append(id, nu + 5);
+  H5File::open_rw(ck).set_attribute("/", "identity", other);
+  try {
+    run(dir.path() / "a", 60, true);
+    FAIL() << "a checkpoint of another viscosity was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("another case"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Threads, OneAndTwoThreadsGiveTheSameBits) {
   test::TempDir dir;
   const int before = omp_get_max_threads();

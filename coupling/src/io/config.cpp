@@ -473,7 +473,10 @@ std::optional<long long> ConfigReader::get_int_or_word(std::string_view key_sv, 
       impl_->problem(key, n,
                      n->as_integer() != nullptr
                          ? fmt::format("{} = {} is out of range; accepted {}", key, show(*n), accepted)
-                         : fmt::format("{} = {} is not accepted: expected {}", key, show(*n), accepted));
+                     : n->as_string() != nullptr
+                         ? fmt::format("{} = {} is not accepted: expected {}", key, show(*n), accepted)
+                         : fmt::format("{} = {} has the wrong type: expected {}, got {}", key, show(*n),
+                                       accepted, type_name(*n)));
       return def;
     }
   }

@@ -140,9 +140,10 @@ void RunDriver::write_checkpoint() {
 
 namespace {
 
-std::unique_ptr<CheckpointReader> open_checkpoint(const std::filesystem::path& checkpoint,
-                                                  const std::string& identity, long long& step,
-                                                  bool verify = true) {
+std::unique_ptr<CheckpointReader>
+open_checkpoint(const std::filesystem::path& checkpoint, const std::string& identity,
+                const std::function<std::string(const std::string&)>& normalise, long long& step,
+                bool verify = true) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(checkpoint, ec))
     throw InputError(
@@ -167,7 +168,8 @@ std::unique_ptr<CheckpointReader> open_checkpoint(const std::filesystem::path& c
     if (v < checkpoint_format)
       throw InputError(fmt::format("written in the older checkpoint format {} (this lbmix reads {})", v,
                                    checkpoint_format));
-    const std::string id = r->scalar_string("identity");
+    const std::string stored = r->scalar_string("identity");
+    const std::string id = normalise ? normalise(stored) : stored;
     if (id != identity)
       throw InputError(
           fmt::format("it belongs to another case or other physics: {}", first_difference(id, identity)));
@@ -193,15 +195,16 @@ std::unique_ptr<CheckpointReader> open_checkpoint(const std::filesystem::path& c
 
 } // namespace
 
-long long inspect_checkpoint(const std::filesystem::path& checkpoint, const std::string& identity) {
+long long inspect_checkpoint(const std::filesystem::path& checkpoint, const std::string& identity,
+                             const std::function<std::string(const std::string&)>& normalise) {
   long long step = 0;
-  open_checkpoint(checkpoint, identity, step);
+  open_checkpoint(checkpoint, identity, normalise, step);
   return step;
 }
 
 void RunDriver::resume(const std::filesystem::path& checkpoint, bool verified) {
   long long step = 0;
-  const auto r = open_checkpoint(checkpoint, cfg_.identity, step, !verified);
+  const auto r = open_checkpoint(checkpoint, cfg_.identity, cfg_.normalise_identity, step, !verified);
   if (step > cfg_.steps)
     throw InputError(
         fmt::format("--resume: the checkpoint is at step {}, beyond run.steps = {}; raise it with "

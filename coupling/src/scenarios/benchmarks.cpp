@@ -71,8 +71,8 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
   t.ibm_s = timed.group_seconds("ibm") - i0;
   t.particles_s = timed.group_seconds("particles") - p0;
   t.ib = ib;
-  t.prefetch_bytes[0] = state.fluid->prefetch_bytes(0);
-  t.prefetch_bytes[1] = state.fluid->prefetch_bytes(1);
+  t.prefetch_bytes[0] = state.fluid->prefetch_bytes_chosen(0);
+  t.prefetch_bytes[1] = state.fluid->prefetch_bytes_chosen(1);
   t.tuning_steps = tuning_steps;
   for (std::size_t k = 0; k < timed.timers().size(); ++k)
     t.stages.emplace_back(timed.timers().name(k), timed.timers().seconds(k) - before[k]);

@@ -140,7 +140,7 @@ RunFolder open_run_folder(const std::filesystem::path& dir, bool resume, bool ov
   if (resume) {
     rf.folder.emplace(OutputFolder::open_existing(dir));
     // Check the checkpoint before anything in the folder changes.
-    const long long ck_step = inspect_checkpoint(rf.checkpoint, identity);
+    const long long ck_step = inspect_checkpoint(rf.checkpoint, identity, case_identity);
     if (ck_step > steps)
       throw InputError(beyond(ck_step));
     rf.out = RunOutput::resume(*rf.folder, units, ck_step);
@@ -175,6 +175,7 @@ DriverConfig driver_config(const RunControl& run, const std::filesystem::path& c
   dc.checkpoint_interval = run.checkpoint_interval;
   dc.checkpoint_wall_interval_s = run.checkpoint_wall_interval_s;
   dc.identity = identity;
+  dc.normalise_identity = case_identity; // (idempotent: an identity's own identity is itself)
   dc.check_interval = run.check_interval;
   dc.max_fluid_speed = run.max_fluid_speed;
   dc.log = log;

@@ -42,6 +42,12 @@ public:
   int prefetch_bytes(int parity) const {
     return cfg_.prefetch_bytes == prefetch_auto ? prefetch_tuner_.distance(parity) : cfg_.prefetch_bytes;
   }
+  // The distance this parity settled on: the last tuning round's choice (the one being tuned
+  // until a round has ended), or the configured one. What reports name.
+  int prefetch_bytes_chosen(int parity) const {
+    const PrefetchTuner* t = prefetch_tuner();
+    return t && t->chosen(parity) >= 0 ? t->chosen(parity) : prefetch_bytes(parity);
+  }
   const PrefetchTuner* prefetch_tuner() const {
     return cfg_.prefetch_bytes == prefetch_auto ? &prefetch_tuner_ : nullptr;
   }

@@ -32,11 +32,11 @@ public:
   // The step of this parity just taken at distance(parity) took `seconds`.
   void record(int parity, double seconds);
   // Whether this parity is in a round (its next step times a candidate).
-  bool tuning(int parity) const { return p_[parity].sample < round_steps; }
+  bool tuning(int parity) const { return p_[parity & 1].sample < round_steps; }
   // The distance the last round chose; -1 before the first round ended.
-  int chosen(int parity) const { return p_[parity].chosen; }
+  int chosen(int parity) const { return p_[parity & 1].chosen; }
   // Rounds completed for this parity.
-  int rounds(int parity) const { return p_[parity].rounds; }
+  int rounds(int parity) const { return p_[parity & 1].rounds; }
 
 private:
   struct Parity {

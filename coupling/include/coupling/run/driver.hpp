@@ -78,9 +78,12 @@ struct DriverConfig {
   double checkpoint_wall_interval_s = 0; // wall seconds between checkpoints (0: none by time)
   bool checkpoint_at_end = true;         // also at the end (so that a run can be extended)
   std::string identity;                  // what a checkpoint must match on resume (the case)
-  long long check_interval = 50;         // steps between fluid stability checks (0: none)
-  double max_fluid_speed = 0.5;          // |u| above this is an instability
-  std::ostream* log = nullptr;           // progress lines (null: silent)
+  // The stored identity as this build computes it (null: compared as stored): a checkpoint
+  // written before a key left the identity (fluid.prefetch_bytes) still matches its case.
+  std::function<std::string(const std::string&)> normalise_identity;
+  long long check_interval = 50; // steps between fluid stability checks (0: none)
+  double max_fluid_speed = 0.5;  // |u| above this is an instability
+  std::ostream* log = nullptr;   // progress lines (null: silent)
   double progress_interval_s = 10;
   // Simulated time of a step for the progress line, and its unit.
   std::function<double(long long)> sim_time = [](long long step) { return double(step); };
@@ -123,9 +126,11 @@ private:
 };
 
 // Checks that `checkpoint` is a complete checkpoint of this code's format whose identity is
-// `identity`, with every array matching its checksum, and returns its step. InputError (naming
-// the file and why) for a missing, truncated, foreign, older- or newer-format or corrupt one.
-long long inspect_checkpoint(const std::filesystem::path& checkpoint, const std::string& identity);
+// `identity` (the stored one through `normalise` where given: DriverConfig::normalise_identity),
+// with every array matching its checksum, and returns its step. InputError (naming the file and
+// why) for a missing, truncated, foreign, older- or newer-format or corrupt one.
+long long inspect_checkpoint(const std::filesystem::path& checkpoint, const std::string& identity,
+                             const std::function<std::string(const std::string&)>& normalise = {});
 
 // Installs SIGINT/SIGTERM handlers that only set a flag while it lives (RAII), and sets SIGXFSZ
 // to ignored so that a file-size limit turns into a failed write rather than a killed process.
