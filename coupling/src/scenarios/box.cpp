@@ -183,6 +183,16 @@ DriverConfig driver_config(const RunControl& run, const std::filesystem::path& c
   return dc;
 }
 
+std::string prefetch_line(const lbm::Lattice<double>& lat) {
+  const auto* t = lat.prefetch_tuner();
+  if (t && (t->chosen(0) < 0 || t->chosen(1) < 0))
+    return fmt::format("software prefetch of the fluid step: still tuning (its first round takes {} steps)\n",
+                       lbm::PrefetchTuner::tuning_steps);
+  return fmt::format("software prefetch of the fluid step: {} B at even time, {} B at odd time ({})\n",
+                     lat.prefetch_bytes_chosen(0), lat.prefetch_bytes_chosen(1),
+                     t ? "tuned from its timed steps" : "fixed by fluid.prefetch_bytes");
+}
+
 void add_timing_figures(FlatJson& json, const TimeStep& step, const RunDriver& driver, double cells,
                         const RunResult& r) {
   json.set("wall_s", r.wall_s);
@@ -288,6 +298,7 @@ RunCaseResult run_case(const CaseConfig& c_in, const RunCaseOptions& o) {
     folder->discard_previous();
   if (o.log) {
     step.timers().print(*o.log, res.run.wall_s);
+    *o.log << prefetch_line(*state.fluid);
     *o.log << fmt::format(
         "status {}; wrote {}/{{run.h5, *.xdmf, summary.json, config.toml, checkpoint.h5}}\n",
         to_string(res.run.status), folder->path().string());

@@ -713,6 +713,7 @@ TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
     folder->discard_previous();
   if (o.log) {
     step.timers().print(*o.log, res.run.wall_s);
+    *o.log << prefetch_line(*state.fluid);
     *o.log << fmt::format("status {}; wrote {}\n", to_string(res.run.status), folder->path().string());
   }
   return res;

@@ -69,6 +69,10 @@ OutputIntervals output_intervals(const RunControl& run);
 DriverConfig driver_config(const RunControl& run, const std::filesystem::path& checkpoint,
                            const std::string& identity, std::ostream* log);
 
+// The run log's line naming the fluid step's software prefetch distances (tuned or fixed); not in
+// summary.json, whose figures are the same for any machine and thread count but for the timings.
+std::string prefetch_line(const lbm::Lattice<double>& lat);
+
 // Summary figures every scenario writes: timers of the stages and the driver, MLUPS.
 void add_timing_figures(FlatJson& json, const TimeStep& step, const RunDriver& driver, double cells,
                         const RunResult& r);
