@@ -3,8 +3,6 @@
 #include "coupling/errors.hpp"
 #include "coupling/scenarios/benchmarks.hpp"
 #include "coupling/step/system_state.hpp"
-#include "lbm/prefetch_tuner.hpp"
-#include "particles/placement.hpp"
 #include "subcommands.hpp"
 
 #include <cmath>
@@ -102,17 +100,15 @@ void register_bench(CLI::App& app, Action& action) {
       {
         // The lattice's arrays (populations, velocity and force, at the widest precision asked),
         // against the memory this machine has: a --size 1024 ended in std::bad_alloc (exit 1).
-        const double real = o.cfg.precision == lbm::BenchPrecision::Float ? 4.0 : 8.0;
-        const double cells = std::pow(double(o.cfg.size), 3.0);
         // (--prefetch-scan: a lattice per candidate and a tuned one at once)
-        const double lattices = o.cfg.prefetch_scan ? double(lbm::PrefetchTuner::candidates.size() + 1) : 1.0;
-        const double need = lattices * cells * real * (19 + 6), have = coupling::available_memory_bytes();
+        const double need = lbm::benchmark_memory_bytes(o.cfg), have = coupling::available_memory_bytes();
+        const double per_cell = need / std::pow(double(o.cfg.size), 3.0);
         if (need > 0.9 * have)
           throw coupling::InputError(fmt::format(
               "--size {}: the {} about {:.1f} GB, more than 90 % of the {:.1f} GB available; "
               "accepted here: --size up to {}",
               o.cfg.size, o.cfg.prefetch_scan ? "lattices of the prefetch scan need" : "lattice needs",
-              need / 1e9, have / 1e9, int(std::cbrt(0.9 * have / (lattices * real * 25)))));
+              need / 1e9, have / 1e9, int(std::cbrt(0.9 * have / per_cell))));
       }
       o.cfg.log = &std::cout;
       const int threads = o.cfg.threads > 0 ? o.cfg.threads : omp_get_max_threads();

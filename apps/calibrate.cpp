@@ -63,7 +63,7 @@ void register_calibrate(CLI::App& app, Action& action) {
             fmt::format("--radius = {}; accepted: [2, 40] lattice spacings", o.radius));
       // A box fits a sphere of radius A where 2A < box - 4 (calibrate); the default boxes are
       // raised to the smallest such (for A = 2: 9 cells, not 4A = 8).
-      const int fit = std::max(8, coupling::smallest_calibration_box(o.radius));
+      const int fit = coupling::smallest_calibration_box(o.radius);
       auto fitting = [&](double edge_over_radius) {
         return coupling::calibration_box(o.radius, edge_over_radius);
       };

@@ -55,6 +55,15 @@ void bench_initialise(Lattice<Real>& lat, const BenchmarkConfig& cfg) {
     lat.fill_force({1e-6, 0.0, 0.0});
 }
 
+// A tuned prefetch distance: steps until both parities have their choice (an even number of
+// steps: the tuner's rounds are whole pairs). Nothing for a fixed distance.
+template <class Real>
+void finish_tuning(Lattice<Real>& lat) {
+  if (const auto* tuner = lat.prefetch_tuner())
+    while (tuner->tuning(0) || tuner->tuning(1))
+      lat.step();
+}
+
 template <class Real>
 Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
   const LatticeConfig lc = bench_config(cfg, prefetch_bytes);
@@ -62,11 +71,7 @@ Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
   bench_initialise(lat, cfg);
   for (int s = 0; s < 2; ++s) // warm-up: one A/B pair
     lat.step();
-  // A tuned prefetch distance: the warm-up goes on until both parities have their choice (an even
-  // number of steps: the tuner's rounds are whole pairs).
-  if (const auto* tuner = lat.prefetch_tuner())
-    while (tuner->tuning(0) || tuner->tuning(1))
-      lat.step();
+  finish_tuning(lat);
   // Timed in blocks of even length; the best block is reported, as STREAM reports its best
   // repetition, so that both sides of the roofline ratio are measured the same way on a shared,
   // noisy machine. The mean over all blocks is reported too.
@@ -111,9 +116,7 @@ void prefetch_scan(const BenchmarkConfig& cfg, const char* name,
   for (auto& l : lats) { // warm-up: one A/B pair; the tuned one's rounds
     l->step();
     l->step();
-    if (const auto* tuner = l->prefetch_tuner())
-      while (tuner->tuning(0) || tuner->tuning(1))
-        l->step();
+    finish_tuning(*l);
   }
   const int rounds = std::max(3, (cfg.steps + 1) / 2);
   std::vector<std::array<std::vector<double>, 2>> sec(lats.size());
@@ -169,6 +172,12 @@ Measured time_precision(const BenchmarkConfig& cfg, bool use_float, int prefetch
 }
 
 } // namespace
+
+double benchmark_memory_bytes(const BenchmarkConfig& cfg) {
+  const double real = cfg.precision == BenchPrecision::Float ? 4.0 : 8.0;
+  const double lattices = cfg.prefetch_scan ? double(PrefetchTuner::candidates.size() + 1) : 1.0;
+  return lattices * std::pow(double(cfg.size), 3.0) * real * (19 + 6);
+}
 
 std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg) {
   if (cfg.size < 4 || cfg.size > 1024)

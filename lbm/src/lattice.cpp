@@ -325,7 +325,7 @@ void Lattice<Real>::step_impl(const VelocitySample* sample) {
   const bool force = cfg_.with_force, store = cfg_.store_velocity;
   const int parity = int(time_ % 2);
   const int pf = prefetch_bytes(parity);
-  const bool tune = cfg_.prefetch_bytes == prefetch_auto;
+  const bool tune = prefetch_tuner() != nullptr;
   const auto t0 = tune ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   switch (cfg_.collision.kind) {
   case CollisionKind::BGK:

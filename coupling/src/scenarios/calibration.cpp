@@ -160,7 +160,7 @@ DragRunResult run_drag(const DragRunConfig& cfg) {
 }
 
 int smallest_calibration_box(double target_radius) {
-  return int(std::floor(2 * target_radius)) + 5;
+  return std::max(int(std::floor(2 * target_radius)) + 5, 8);
 }
 
 int calibration_box(double target_radius, double edge_over_radius) {

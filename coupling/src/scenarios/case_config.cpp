@@ -107,20 +107,19 @@ void read_fluid(ConfigReader& r, SuspensionConfig& sc) {
     r.add_error("fluid.tau", "fluid.nu and fluid.tau are both given; give one (tau = 3 nu + 1/2)");
   // tau in (0.5, 30], nu = (tau - 1/2)/3 in (0, 29.5/3]. The getters return NaN (their
   // default here) for a value out of range, which they report themselves.
-  constexpr double kTauMax = 30.0, kNuMax = (kTauMax - 0.5) / 3.0;
   const double out = std::numeric_limits<double>::quiet_NaN();
   if (has_nu) {
-    const double nu = r.get_double("fluid.nu", out, 0.0, kNuMax, "lattice units (tau = 3 nu + 1/2 <= 30)");
+    const double nu = r.get_double("fluid.nu", out, 0.0, max_nu, "lattice units (tau = 3 nu + 1/2 <= 30)");
     if (!std::isnan(nu)) {
       cc.tau = lbm::tau_from_viscosity(nu);
       if (!(nu > 0.0))
         r.add_error("fluid.nu", fmt::format("fluid.nu = {} gives tau = {} <= 0.5 (zero viscosity); "
                                             "accepted: nu in (0, {}]",
-                                            nu, cc.tau, kNuMax));
+                                            nu, cc.tau, max_nu));
     }
   }
   if (has_tau || !has_nu) {
-    cc.tau = r.get_double("fluid.tau", has_tau ? out : def.tau, 0.5, kTauMax);
+    cc.tau = r.get_double("fluid.tau", has_tau ? out : def.tau, 0.5, max_tau);
     if (std::isnan(cc.tau))
       cc.tau = def.tau; // reported
     else if (!(cc.tau > 0.5))

@@ -115,10 +115,9 @@ void read_tank_keys(ConfigReader& r, TankConfig& c) {
                    "V_i/L^3 (impeller plus shaft)");
   c.radius = r.get_double("tank.radius", d.radius, 2.0, 64.0, "a0 in lattice spacings");
   const bool has_nu = r.has("tank.nu"), has_spr = r.has("tank.steps_per_revolution");
-  c.nu = has_nu || !has_spr
-             ? std::optional(r.get_double("tank.nu", d.nu.value_or(0.003), 0.0, (30.0 - 0.5) / 3.0,
-                                          "lattice units (tau = 3 nu + 1/2 <= 30)"))
-             : std::nullopt;
+  c.nu = has_nu || !has_spr ? std::optional(r.get_double("tank.nu", d.nu.value_or(0.003), 0.0, max_nu,
+                                                         "lattice units (tau = 3 nu + 1/2 <= 30)"))
+                            : std::nullopt;
   c.steps_per_revolution =
       has_spr ? std::optional(r.get_double("tank.steps_per_revolution", d.steps_per_revolution.value_or(3600),
                                            10.0, 1e9, "time steps"))
@@ -387,9 +386,9 @@ TankGeometry tank_geometry(const TankConfig& c) {
   g.nu = c.nu ? *c.nu : d2 / (c.reynolds * *c.steps_per_revolution);
   g.steps_per_revolution = c.steps_per_revolution ? *c.steps_per_revolution : d2 / (c.reynolds * g.nu);
   g.tau = 3.0 * g.nu + 0.5;
-  if (!(g.tau > 0.5 && g.tau <= 30.0))
+  if (!(g.tau > 0.5 && g.tau <= max_tau))
     throw InputError(fmt::format("tank.nu = {} gives tau = {}, outside (0.5, 30]; accepted: nu in (0, {}]",
-                                 g.nu, g.tau, (30.0 - 0.5) / 3.0));
+                                 g.nu, g.tau, max_nu));
   g.revolutions_per_step = 1.0 / g.steps_per_revolution;
   g.angular_velocity = 2.0 * kPi * g.revolutions_per_step;
   g.tip_speed = kPi * g.revolutions_per_step * g.impeller_diameter;
@@ -609,10 +608,9 @@ TankState make_tank_state(const TankConfig& c, const TankGeometry& g, std::ostre
   return ts;
 }
 
-TankRunResult run_tank(const TankConfig& c_in, const TankRunOptions& o) {
+TankRunResult run_tank(const TankConfig& c, const TankRunOptions& o) {
   // The run's length is the case's: --revolutions is the override tank.revolutions (read_tank),
   // so that the resolved case holds it.
-  const TankConfig& c = c_in;
   const TankGeometry g = tank_geometry(c);
   if (o.log) {
     print_tank_setup(*o.log, c, g);

@@ -29,6 +29,10 @@ struct BenchmarkConfig {
   std::ostream* log = nullptr; // progress lines
 };
 
+// The memory the benchmark's lattices hold at once (populations, velocity and force at the widest
+// precision asked; with prefetch_scan one lattice per candidate distance and a tuned one), bytes.
+double benchmark_memory_bytes(const BenchmarkConfig& cfg);
+
 // Flat, unit-named figures in print order, e.g. mlups, stream_gb_s, bytes_per_lup,
 // roofline_fraction. Throws std::invalid_argument for a bad configuration.
 std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg);

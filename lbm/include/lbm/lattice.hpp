@@ -40,7 +40,8 @@ public:
   // The software prefetch distance (bytes) the next step of this parity (0: even time, 1: odd)
   // takes: the configured one, or the tuner's (prefetch_tuner(), null for a fixed distance).
   int prefetch_bytes(int parity) const {
-    return cfg_.prefetch_bytes == prefetch_auto ? prefetch_tuner_.distance(parity) : cfg_.prefetch_bytes;
+    const PrefetchTuner* t = prefetch_tuner();
+    return t ? t->distance(parity) : cfg_.prefetch_bytes;
   }
   // The distance this parity settled on: the last tuning round's choice (the one being tuned
   // until a round has ended), or the configured one. What reports name.

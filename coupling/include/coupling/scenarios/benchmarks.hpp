@@ -5,6 +5,7 @@
 #include "ibm/benchmark.hpp"
 #include "lbm/benchmark.hpp"
 #include "particles/benchmark.hpp"
+#include "particles/placement.hpp" // particles::PlacementError: the gas found no room
 
 #include <ostream>
 #include <string>

@@ -67,7 +67,8 @@ struct CalibrationResult {
 
 CalibrationResult calibrate(const CalibrationConfig& cfg);
 
-// The smallest box calibrate() accepts for a target radius A (2A < box - 4), and a box of about
+// The smallest box calibrate() accepts for a target radius A (2A < box - 4, and run_drag's 8
+// cells), and a box of about
 // `edge_over_radius` A raised to at least ceil(2A) + 5 and to run_drag's 8 cells: the defaults of
 // `lbmix calibrate` (4 A, drag checks at 3 A and 5 A) and of the calibration inside run and tank (4 A).
 int smallest_calibration_box(double target_radius);

@@ -62,6 +62,11 @@ CaseConfig read_case_file(const std::filesystem::path& file, const std::vector<s
 CaseConfig read_case_string(std::string_view toml_text, std::string source_name = "<string>",
                             const std::vector<std::string>& overrides = {});
 
+// The relaxation times a case may give, tau in (0.5, max_tau], and the viscosities they are,
+// nu = (tau - 1/2)/3 in (0, max_nu]: fluid.tau, fluid.nu, tank.nu.
+inline constexpr double max_tau = 30.0;
+inline constexpr double max_nu = (max_tau - 0.5) / 3.0;
+
 // The sections shared with other scenarios' case files (the tank): [fluid] collision keys (not nu,
 // tau or body_force), [ibm], [particles] (gravity only if with_gravity), [run] (with the defaults
 // `def`; the slice index is checked against `size`).
