@@ -689,13 +689,22 @@ void Lattice<Real>::sample_all(bool even, const std::uint8_t* mask, std::uint8_t
 }
 
 namespace {
-// Eight cells' values as one vector (GCC's vector extensions; any target), and a lane mask.
+// Cells' values as one machine vector (GCC's vector extensions; any target), and a lane mask: the
+// sampling computes a chunk of 8 cells as 8 / lanes such vectors. Without AVX-512, 8 doubles are
+// no machine vector: GCC's lowering of a 64-byte vector to two 32-byte halves built each broadcast
+// of a scalar (0.5 F, the constant force) through eight stores to the stack and two loads across
+// them, which wait for the stores to retire (a quarter of sample_row's samples on Zen 3).
 template <class Real>
 struct Cells8;
 template <>
 struct Cells8<double> {
+#if defined(__AVX512F__)
   typedef double V __attribute__((vector_size(64)));
   typedef std::int64_t M __attribute__((vector_size(64)));
+#else
+  typedef double V __attribute__((vector_size(32)));
+  typedef std::int64_t M __attribute__((vector_size(32)));
+#endif
   using I = std::int64_t;
 };
 template <>
@@ -805,7 +814,8 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   using V8 = typename Cells8<Real>::V;
   using M8 = typename Cells8<Real>::M;
   using I = typename Cells8<Real>::I;
-  static_assert(sizeof(V8) == 8 * sizeof(Real) && sizeof(M8) == sizeof(V8));
+  constexpr int lanes = int(sizeof(V8) / sizeof(Real));
+  static_assert(8 % lanes == 0 && sizeof(M8) == sizeof(V8));
   auto load8 = [](const Real* p) {
     V8 v;
     std::memcpy(&v, p, sizeof v);
@@ -815,8 +825,8 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     v = keep ? v : load8(p);
     std::memcpy(p, &v, sizeof v);
   };
-  auto chunk_with = [&]<bool ConstF, bool Links>(std::size_t idx, const std::uint8_t* m,
-                                                 const CellLinks* links) {
+  auto part_with = [&]<bool ConstF, bool Links>(std::size_t idx, const std::uint8_t* m,
+                                                const CellLinks* links) __attribute__((always_inline)) {
     const std::ptrdiff_t* off = Links ? links->read : slot;
     V8 r, jx, jy, jz;
     detail::moment_sums_of<V8>(
@@ -849,13 +859,18 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       return;
     }
     M8 keep;
-    for (int k = 0; k < 8; ++k)
+    for (int k = 0; k < lanes; ++k)
       keep[k] = (m[k] & bits) ? I(-1) : I(0);
     if (rho)
       store8(rho + idx, keep, r);
     store8(ux + idx, keep, u[0]);
     store8(uy + idx, keep, u[1]);
     store8(uz + idx, keep, u[2]);
+  };
+  auto chunk_with = [&]<bool ConstF, bool Links>(std::size_t idx, const std::uint8_t* m,
+                                                 const CellLinks* links) {
+    for (int p = 0; p < 8; p += lanes)
+      part_with.template operator()<ConstF, Links>(idx + std::size_t(p), m + p, links);
   };
   auto span = [&](std::size_t idx, std::size_t len, const CellLinks* links = nullptr) {
     if (const_force) {
