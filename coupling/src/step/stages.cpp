@@ -19,22 +19,81 @@
 #include <stdexcept>
 #include <thread>
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || (defined(__AVX2__) && defined(__FMA__))
 #include <immintrin.h>
-#define LBMIX_INTERNAL_AVX512 1
+#define LBMIX_INTERNAL_LANES 1
 namespace {
-// The sum of a vector's 8 lanes (halves, then quarters, then the pair). The masked forms of the
-// intrinsics with all lanes set: GCC 12's unmasked ones warn of an uninitialised value inside
-// their own header (GCC bug 105593).
-inline double lane_sum(__m512d v) {
-  const __m256d s4 =
-      _mm256_add_pd(_mm512_maskz_extractf64x4_pd(0xF, v, 0), _mm512_maskz_extractf64x4_pd(0xF, v, 1));
+// Eight lanes of doubles for the internal-fluid momentum's sums (measure_internal_momentum): one
+// 512-bit vector with AVX-512, two 256-bit halves (lanes 0-3, 4-7) with AVX2 and FMA, each lane
+// with the same operations in the same order, so that both builds sum to the same bits. Masked
+// lanes (k: a run's cells) load 0 and give phi 0, as AVX-512's zero-masked forms do.
+// The sum of 4 lanes: the halves, then the pair.
+inline double quarter_sum(__m256d s4) {
   const __m128d s2 = _mm_add_pd(_mm256_castpd256_pd128(s4), _mm256_extractf128_pd(s4, 1));
   return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_unpackhi_pd(s2, s2)));
 }
+#if defined(__AVX512F__)
+struct Oct {
+  __m512d v;
+  static Oct zero() { return {_mm512_setzero_pd()}; }
+  static Oct all(double x) { return {_mm512_set1_pd(x)}; }
+  static Oct index() { return {_mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0)}; }
+  static Oct load(unsigned k, const double* p) { return {_mm512_maskz_loadu_pd(__mmask8(k), p)}; }
+  friend Oct operator+(Oct a, Oct b) { return {_mm512_add_pd(a.v, b.v)}; }
+  friend Oct operator*(Oct a, Oct b) { return {_mm512_mul_pd(a.v, b.v)}; }
+  static Oct fmadd(Oct a, Oct b, Oct c) { return {_mm512_fmadd_pd(a.v, b.v, c.v)}; }
+  static Oct fmsub(Oct a, Oct b, Oct c) { return {_mm512_fmsub_pd(a.v, b.v, c.v)}; }
+  // min(max(reach - sqrt(r2), 0), 1) in the lanes of k, 0 elsewhere
+  static Oct phi(unsigned k, Oct reach, Oct r2) {
+    const __mmask8 m = __mmask8(k);
+    const __m512d r = _mm512_maskz_sqrt_pd(m, r2.v);
+    return {_mm512_maskz_min_pd(m, _mm512_maskz_max_pd(m, _mm512_sub_pd(reach.v, r), _mm512_setzero_pd()),
+                                _mm512_set1_pd(1.0))};
+  }
+  // The sum of the 8 lanes: halves (lane j + lane j + 4), then quarters, then the pair. The masked
+  // forms of the intrinsics with all lanes set: GCC 12's unmasked ones warn of an uninitialised
+  // value inside their own header (GCC bug 105593).
+  double sum() const {
+    return quarter_sum(
+        _mm256_add_pd(_mm512_maskz_extractf64x4_pd(0xF, v, 0), _mm512_maskz_extractf64x4_pd(0xF, v, 1)));
+  }
+};
+#else
+struct Oct {
+  __m256d lo, hi;
+  static Oct zero() { return {_mm256_setzero_pd(), _mm256_setzero_pd()}; }
+  static Oct all(double x) { return {_mm256_set1_pd(x), _mm256_set1_pd(x)}; }
+  static Oct index() { return {_mm256_set_pd(3.0, 2.0, 1.0, 0.0), _mm256_set_pd(7.0, 6.0, 5.0, 4.0)}; }
+  // lane j of the mask: all bits where bit j of k is set
+  static __m256i lanes(unsigned k, int first) {
+    const __m256i bit = _mm256_set_epi64x(8ll << first, 4ll << first, 2ll << first, 1ll << first);
+    return _mm256_cmpeq_epi64(_mm256_and_si256(_mm256_set1_epi64x(k), bit), bit);
+  }
+  static Oct load(unsigned k, const double* p) {
+    return {_mm256_maskload_pd(p, lanes(k, 0)), _mm256_maskload_pd(p + 4, lanes(k, 4))};
+  }
+  friend Oct operator+(Oct a, Oct b) { return {_mm256_add_pd(a.lo, b.lo), _mm256_add_pd(a.hi, b.hi)}; }
+  friend Oct operator*(Oct a, Oct b) { return {_mm256_mul_pd(a.lo, b.lo), _mm256_mul_pd(a.hi, b.hi)}; }
+  static Oct fmadd(Oct a, Oct b, Oct c) {
+    return {_mm256_fmadd_pd(a.lo, b.lo, c.lo), _mm256_fmadd_pd(a.hi, b.hi, c.hi)};
+  }
+  static Oct fmsub(Oct a, Oct b, Oct c) {
+    return {_mm256_fmsub_pd(a.lo, b.lo, c.lo), _mm256_fmsub_pd(a.hi, b.hi, c.hi)};
+  }
+  static Oct phi(unsigned k, Oct reach, Oct r2) {
+    auto half = [](__m256i m, __m256d reach, __m256d r2) {
+      const __m256d p = _mm256_min_pd(
+          _mm256_max_pd(_mm256_sub_pd(reach, _mm256_sqrt_pd(r2)), _mm256_setzero_pd()), _mm256_set1_pd(1.0));
+      return _mm256_and_pd(p, _mm256_castsi256_pd(m));
+    };
+    return {half(lanes(k, 0), reach.lo, r2.lo), half(lanes(k, 4), reach.hi, r2.hi)};
+  }
+  double sum() const { return quarter_sum(_mm256_add_pd(lo, hi)); }
+};
+#endif
 } // namespace
 #else
-#define LBMIX_INTERNAL_AVX512 0
+#define LBMIX_INTERNAL_LANES 0
 #endif
 
 namespace lbmix::coupling {
@@ -828,11 +887,11 @@ private:
       const double a = s.spheres.radius[i];
       const int nbx = sb[1] - sb[0] + 1, nby = sb[3] - sb[2] + 1;
       double p0 = 0.0, p1 = 0.0, p2 = 0.0, l0 = 0.0, l1 = 0.0, l2 = 0.0; // P and L
-#if LBMIX_INTERNAL_AVX512
+#if LBMIX_INTERNAL_LANES
       // P and L per lane of 8 consecutive cells of a run, over all the sphere's runs: one horizontal
       // sum per sphere (a simd reduction per run spent more on its start and end than on the cells).
-      __m512d P0 = _mm512_setzero_pd(), P1 = P0, P2 = P0, L0 = P0, L1 = P0, L2 = P0;
-      const __m512d lane = _mm512_set_pd(7.0, 6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.0);
+      Oct P0 = Oct::zero(), P1 = P0, P2 = P0, L0 = P0, L1 = P0, L2 = P0;
+      const Oct lane = Oct::index();
 #endif
       const double* vel[3] = {lat.velocity(0), lat.velocity(1), lat.velocity(2)};
       // Over the support's runs (which hold every cell with phi > 0), in z, y, x order as a box would.
@@ -896,27 +955,23 @@ private:
         const double rx0 = double(sb[0] + lx0) - c[0], half_x = 0.5 * n[0];
         const bool image_x =
             s.box.periodic[0] && (std::abs(rx0 + q0) > half_x || std::abs(rx0 + (q1 - 1)) > half_x);
-#if LBMIX_INTERNAL_AVX512
+#if LBMIX_INTERNAL_LANES
         if (!image_x) {
           // 8 cells at a time into the sphere's vector sums; the lanes past the run's end masked
           // (loads of 0, phi 0).
-          const __m512d vry = _mm512_set1_pd(ry), vrz = _mm512_set1_pd(rz), vryz2 = _mm512_set1_pd(ryz2),
-                        vreach = _mm512_set1_pd(reach), zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+          const Oct vry = Oct::all(ry), vrz = Oct::all(rz), vryz2 = Oct::all(ryz2), vreach = Oct::all(reach);
           for (std::uint32_t q = q0; q < q1; q += 8) {
             const std::uint32_t left = q1 - q;
-            const __mmask8 k = left >= 8 ? __mmask8(0xFF) : __mmask8((1u << left) - 1u);
-            const __m512d ux = _mm512_maskz_loadu_pd(k, vx + q), uy = _mm512_maskz_loadu_pd(k, vy + q),
-                          uz = _mm512_maskz_loadu_pd(k, vz + q);
-            const __m512d rx = _mm512_add_pd(_mm512_set1_pd(rx0 + q), lane);
-            const __m512d r = _mm512_maskz_sqrt_pd(k, _mm512_fmadd_pd(rx, rx, vryz2));
-            const __m512d phi =
-                _mm512_maskz_min_pd(k, _mm512_maskz_max_pd(k, _mm512_sub_pd(vreach, r), zero), one);
-            P0 = _mm512_fmadd_pd(phi, ux, P0);
-            P1 = _mm512_fmadd_pd(phi, uy, P1);
-            P2 = _mm512_fmadd_pd(phi, uz, P2);
-            L0 = _mm512_fmadd_pd(phi, _mm512_fmsub_pd(vry, uz, _mm512_mul_pd(vrz, uy)), L0);
-            L1 = _mm512_fmadd_pd(phi, _mm512_fmsub_pd(vrz, ux, _mm512_mul_pd(rx, uz)), L1);
-            L2 = _mm512_fmadd_pd(phi, _mm512_fmsub_pd(rx, uy, _mm512_mul_pd(vry, ux)), L2);
+            const unsigned k = left >= 8 ? 0xFFu : (1u << left) - 1u;
+            const Oct ux = Oct::load(k, vx + q), uy = Oct::load(k, vy + q), uz = Oct::load(k, vz + q);
+            const Oct rx = Oct::all(rx0 + q) + lane;
+            const Oct phi = Oct::phi(k, vreach, Oct::fmadd(rx, rx, vryz2));
+            P0 = Oct::fmadd(phi, ux, P0);
+            P1 = Oct::fmadd(phi, uy, P1);
+            P2 = Oct::fmadd(phi, uz, P2);
+            L0 = Oct::fmadd(phi, Oct::fmsub(vry, uz, vrz * uy), L0);
+            L1 = Oct::fmadd(phi, Oct::fmsub(vrz, ux, rx * uz), L1);
+            L2 = Oct::fmadd(phi, Oct::fmsub(rx, uy, vry * ux), L2);
           }
           continue;
         }
@@ -934,15 +989,15 @@ private:
           l2 += phi * (rx * vy[q] - ry * vx[q]);
         }
       }
-#if LBMIX_INTERNAL_AVX512
+#if LBMIX_INTERNAL_LANES
       // The lanes' sums, then the cells summed one by one (runs with a periodic image): a fixed
-      // order for a given build, the same for any thread count.
-      p0 = lane_sum(P0) + p0;
-      p1 = lane_sum(P1) + p1;
-      p2 = lane_sum(P2) + p2;
-      l0 = lane_sum(L0) + l0;
-      l1 = lane_sum(L1) + l1;
-      l2 = lane_sum(L2) + l2;
+      // order, the same for any thread count and for the AVX-512 and AVX2 builds.
+      p0 = P0.sum() + p0;
+      p1 = P1.sum() + p1;
+      p2 = P2.sum() + p2;
+      l0 = L0.sum() + l0;
+      l1 = L1.sum() + l1;
+      l2 = L2.sum() + l2;
 #endif
       s.internal_p[i] = Eigen::Vector3d(p0, p1, p2);
       s.internal_l[i] = Eigen::Vector3d(l0, l1, l2);
