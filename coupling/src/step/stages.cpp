@@ -158,7 +158,40 @@ void for_slabs(const lbm::Lattice<double>& lat, bool parallel, Fn&& fn) {
 // A run's mask bytes set to `value`, or OR-ed with `bits`: 32 bytes at a time, the last (or only:
 // a sphere's runs are 1-20 cells) as one masked AVX-512 access; a byte loop instead is six times
 // slower on Zen 5 (its read-modify-writes of consecutive bytes: the base tank's 900 000 runs a step
-// took 15 ms to mark).
+// took 15 ms to mark). Without AVX-512 (word_run): 8-byte words, the last one overlapping the one
+// before where the count is not a multiple of 8, and a shorter run as two overlapping words of 4, 2
+// or 1 bytes; every word loaded before the stores that overlap it (a load across a store just made
+// waits for it to reach the cache). Both operations give the same byte where words overlap.
+template <class Op>
+inline void word_run(std::uint8_t* p, std::uint32_t count, Op op) {
+  auto two = [&]<class W>(W, std::uint32_t second) {
+    W a, b;
+    std::memcpy(&a, p, sizeof a);
+    std::memcpy(&b, p + second, sizeof b);
+    a = op(a);
+    b = op(b);
+    std::memcpy(p, &a, sizeof a);
+    std::memcpy(p + second, &b, sizeof b);
+  };
+  if (count >= 8) {
+    std::uint64_t tail;
+    std::memcpy(&tail, p + count - 8, sizeof tail);
+    for (std::uint32_t k = 0; k + 8 <= count; k += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, p + k, sizeof w);
+      w = op(w);
+      std::memcpy(p + k, &w, sizeof w);
+    }
+    tail = op(tail);
+    std::memcpy(p + count - 8, &tail, sizeof tail);
+  } else if (count >= 4) {
+    two(std::uint32_t{}, count - 4);
+  } else if (count >= 2) {
+    two(std::uint16_t{}, count - 2);
+  } else if (count == 1) {
+    *p = op(*p);
+  }
+}
 inline void fill_run(std::uint8_t* p, std::uint32_t count, std::uint8_t value) {
 #if defined(__AVX512BW__) && defined(__AVX512VL__)
   const __m256i v = _mm256_set1_epi8(char(value));
@@ -167,7 +200,8 @@ inline void fill_run(std::uint8_t* p, std::uint32_t count, std::uint8_t value) {
   if (count > 0)
     _mm256_mask_storeu_epi8(p, __mmask32((1u << count) - 1u), v);
 #else
-  std::memset(p, value, count);
+  const std::uint64_t v = 0x0101010101010101ull * value;
+  word_run(p, count, [v]<class W>(W) { return W(v); });
 #endif
 }
 inline void or_run(std::uint8_t* p, std::uint32_t count, std::uint8_t bits) {
@@ -182,8 +216,8 @@ inline void or_run(std::uint8_t* p, std::uint32_t count, std::uint8_t bits) {
     _mm256_mask_storeu_epi8(p, k, _mm256_or_si256(_mm256_maskz_loadu_epi8(k, p), v));
   }
 #else
-  for (std::uint32_t k = 0; k < count; ++k)
-    p[k] |= bits;
+  const std::uint64_t v = 0x0101010101010101ull * bits;
+  word_run(p, count, [v]<class W>(W w) { return W(w | W(v)); });
 #endif
 }
 
