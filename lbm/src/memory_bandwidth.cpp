@@ -75,4 +75,31 @@ BandwidthResult measure_bandwidth(std::size_t bytes_total, int repeats) {
   return r;
 }
 
+double measure_compute_seconds(long iterations, int repeats) {
+  double sink = 0.0;
+  const double t = best_seconds(repeats, [&] {
+    double all = 0.0;
+#pragma omp parallel reduction(+ : all)
+    {
+      // 48 chains (12 vectors of 4 doubles, 6 of 8): more than the multiply-add units' latency
+      // times their throughput, so the units, not the chains, set the pace; m < 1 keeps them finite.
+      double acc[48];
+      for (int k = 0; k < 48; ++k)
+        acc[k] = 1.0 + 1e-3 * k + 1e-6 * omp_get_thread_num();
+      const double m = 0.999999999, a = 1e-9;
+      for (long i = 0; i < iterations; ++i) {
+#pragma omp simd
+        for (int k = 0; k < 48; ++k)
+          acc[k] = acc[k] * m + a;
+      }
+      for (int k = 0; k < 48; ++k)
+        all += acc[k];
+    }
+    sink += all;
+  });
+  volatile double keep = sink; // the sums are used: the loop is not left out
+  (void)keep;
+  return t;
+}
+
 } // namespace lbmix::lbm

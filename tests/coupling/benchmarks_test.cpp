@@ -86,6 +86,24 @@ TEST(BenchCoupled, ReportsStagesFluidAloneAndRatios) {
   EXPECT_NEAR(f["step_over_fluid_only"], f["step_wall_s"] * 5.0 / f["time_fluid_only_s"], 1e-9);
 }
 
+// The thread scan's speed-up and, beside it, the machine's own references (their values are not
+// tested: benchmarks measure speed).
+TEST(BenchCoupled, ThreadScanReportsTheMachinesReferences) {
+  CoupledBenchmarkConfig cfg;
+  cfg.case_file = small_case().string();
+  cfg.warmup = 1;
+  cfg.steps = 2;
+  cfg.threads = 2;
+  cfg.thread_scan = true;
+  const auto figures = run_coupled_benchmark(cfg);
+  std::map<std::string, double> f(figures.begin(), figures.end());
+  for (const char* k :
+       {"speedup_step", "speedup_compute_reference", "speedup_stream_reference", "step_wall_s_t1"}) {
+    ASSERT_TRUE(f.count(k)) << k;
+    EXPECT_GT(f[k], 0.0) << k;
+  }
+}
+
 TEST(BenchCoupled, RefusesCaseAndTankTogetherAndBadCounts) {
   CoupledBenchmarkConfig cfg;
   cfg.case_file = small_case().string();

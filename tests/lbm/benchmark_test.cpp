@@ -1,9 +1,11 @@
 // `lbmix bench lbm`'s figures (lbm/benchmark.hpp): the names checks rely on and their bounds, not
 // their speed (benchmarks measure speed; tests do not time).
 #include "lbm/benchmark.hpp"
+#include "lbm/memory_bandwidth.hpp"
 #include "lbm/prefetch_tuner.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <gtest/gtest.h>
 #include <map>
 #include <string>
@@ -65,4 +67,12 @@ TEST(LbmBenchmark, FixedDistanceIsTaken) {
   EXPECT_EQ(f.at("prefetch_bytes_even_double"), 192.0);
   EXPECT_EQ(f.at("prefetch_bytes_odd_double"), 192.0);
   EXPECT_EQ(f.count("prefetch_scan_mlups_double_even_auto"), 0u);
+}
+
+// The compute probe (the arithmetic reference of `bench coupled --thread-scan`) runs and gives a
+// positive, finite time (its speed is not tested).
+TEST(LbmBenchmark, ComputeProbeGivesATime) {
+  const double t = measure_compute_seconds(10000, 2);
+  EXPECT_GT(t, 0.0);
+  EXPECT_TRUE(std::isfinite(t));
 }

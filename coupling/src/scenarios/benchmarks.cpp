@@ -5,6 +5,7 @@
 #include "coupling/scenarios/tank.hpp"
 #include "coupling/step/stages.hpp"
 #include "dense_box_case.hpp"
+#include "lbm/memory_bandwidth.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -178,6 +179,21 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
       omp_set_num_threads(threads);
       add("_t1", t1);
       out.emplace_back("speedup_step", t1.step_s / tn.step_s);
+      // What the machine itself gives from 1 to `threads` threads, measured beside the step in the
+      // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
+      // speed at once) and the in-place stream, the fluid step's kind of traffic.
+      omp_set_num_threads(1);
+      const double c1 = lbm::measure_compute_seconds();
+      const double s1 = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update_gb_s;
+      omp_set_num_threads(threads);
+      const double cn = lbm::measure_compute_seconds();
+      const double sn = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update_gb_s;
+      out.emplace_back("speedup_compute_reference", threads * c1 / cn);
+      out.emplace_back("speedup_stream_reference", sn / s1);
+      if (cfg.log)
+        *cfg.log << fmt::format("speed-up from 1 to {} threads: the step {:.2f}; the machine's references "
+                                "measured beside it: arithmetic alone {:.2f}, the in-place stream {:.2f}\n",
+                                threads, t1.step_s / tn.step_s, threads * c1 / cn, sn / s1);
     }
   }
   return out;

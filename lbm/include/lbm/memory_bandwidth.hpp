@@ -1,7 +1,8 @@
 #pragma once
 // A STREAM-like measurement of the memory bandwidth with the current OpenMP threads
 // (McCalpin's copy and triad kernels, a non-temporal copy and an in-place update), used as the roofline of
-// the lattice update.
+// the lattice update; and a compute-bound probe, the reference of a thread scan's speed-up where the
+// work is the core's arithmetic.
 #include <cstddef>
 
 namespace lbmix::lbm {
@@ -19,5 +20,11 @@ struct BandwidthResult {
 // Runs each kernel `repeats` times over three arrays of `bytes_total`/3 bytes (about 1 GB by
 // default, far beyond any cache) and keeps the best time of each.
 BandwidthResult measure_bandwidth(std::size_t bytes_total = std::size_t(1) << 30, int repeats = 6);
+
+// Seconds in which each of the current OpenMP threads runs the same `iterations` rounds of 48
+// independent multiply-adds held in registers (no memory traffic), the best of `repeats`. The time
+// at 1 thread over that at T threads, times T, is the speed-up the machine gives arithmetic alone:
+// the cores of a shared virtual machine need not all run at full speed at once.
+double measure_compute_seconds(long iterations = 20'000'000, int repeats = 3);
 
 } // namespace lbmix::lbm
