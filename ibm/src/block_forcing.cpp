@@ -56,9 +56,9 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
       int* lo = s.lo.data() + std::size_t(a) * count;
       double* wv = s.wv.data() + std::size_t(a) * W * count; // weight k of marker l at k count + l
       // Vectorised by the compiler (an `omp simd` would keep wl in memory, one copy per lane); the
-      // floor as a truncation corrected downwards, as std::floor for |v| < 2^31 (std::floor itself
-      // does not vectorise without -fno-trapping-math), and the square root without errno
-      // (-fno-math-errno for this file).
+      // floor as a truncation corrected downwards, as std::floor for |v| < 2^31, and the square root
+      // without errno and speculated in every lane (-fno-math-errno and -fno-trapping-math for this
+      // file, ibm/CMakeLists.txt).
       for (std::size_t l = 0; l < count; ++l) {
         const double sl = x[l] * inv_h;
         const double v = sl - KernelTraits<K>::half_width;

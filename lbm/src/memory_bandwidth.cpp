@@ -75,14 +75,19 @@ BandwidthResult measure_bandwidth(std::size_t bytes_total, int repeats) {
   return r;
 }
 
-double measure_compute_seconds(long iterations, int repeats) {
+double measure_compute_seconds(long iterations, int repeats, int* team) {
   double sink = 0.0;
+  int size = 0;
   const double t = best_seconds(repeats, [&] {
     double all = 0.0;
 #pragma omp parallel reduction(+ : all)
     {
-      // 48 chains (12 vectors of 4 doubles, 6 of 8): more than the multiply-add units' latency
-      // times their throughput, so the units, not the chains, set the pace; m < 1 keeps them finite.
+#pragma omp single nowait
+      size = omp_get_num_threads();
+      // 48 chains: 12 vectors of 4 doubles with AVX2, more than the multiply-add units' latency
+      // times their throughput on Zen 3, so the units, not the chains, set the pace (6 vectors of 8
+      // with AVX-512 may leave a core with two 512-bit units short of 8 chains: a reference of its
+      // own build, the same code at 1 and N threads); m < 1 keeps them finite.
       double acc[48];
       for (int k = 0; k < 48; ++k)
         acc[k] = 1.0 + 1e-3 * k + 1e-6 * omp_get_thread_num();
@@ -99,6 +104,8 @@ double measure_compute_seconds(long iterations, int repeats) {
   });
   volatile double keep = sink; // the sums are used: the loop is not left out
   (void)keep;
+  if (team)
+    *team = size;
   return t;
 }
 

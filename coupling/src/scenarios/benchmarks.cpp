@@ -182,18 +182,23 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
       // What the machine itself gives from 1 to `threads` threads, measured beside the step in the
       // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
       // speed at once) and the in-place stream, the fluid step's kind of traffic.
+      struct Restore { // the thread count again, whatever happens below
+        int n;
+        ~Restore() { omp_set_num_threads(n); }
+      } restore{threads};
       omp_set_num_threads(1);
       const double c1 = lbm::measure_compute_seconds();
       const double s1 = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update_gb_s;
       omp_set_num_threads(threads);
-      const double cn = lbm::measure_compute_seconds();
+      int team = threads;
+      const double cn = lbm::measure_compute_seconds(20'000'000, 3, &team);
       const double sn = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update_gb_s;
-      out.emplace_back("speedup_compute_reference", threads * c1 / cn);
+      out.emplace_back("speedup_compute_reference", team * c1 / cn);
       out.emplace_back("speedup_stream_reference", sn / s1);
       if (cfg.log)
         *cfg.log << fmt::format("speed-up from 1 to {} threads: the step {:.2f}; the machine's references "
                                 "measured beside it: arithmetic alone {:.2f}, the in-place stream {:.2f}\n",
-                                threads, t1.step_s / tn.step_s, threads * c1 / cn, sn / s1);
+                                threads, t1.step_s / tn.step_s, team * c1 / cn, sn / s1);
     }
   }
   return out;

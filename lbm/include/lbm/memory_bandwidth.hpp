@@ -24,7 +24,8 @@ BandwidthResult measure_bandwidth(std::size_t bytes_total = std::size_t(1) << 30
 // Seconds in which each of the current OpenMP threads runs the same `iterations` rounds of 48
 // independent multiply-adds held in registers (no memory traffic), the best of `repeats`. The time
 // at 1 thread over that at T threads, times T, is the speed-up the machine gives arithmetic alone:
-// the cores of a shared virtual machine need not all run at full speed at once.
-double measure_compute_seconds(long iterations = 20'000'000, int repeats = 3);
+// the cores of a shared virtual machine need not all run at full speed at once. `team`, if given,
+// receives the number of threads that ran.
+double measure_compute_seconds(long iterations = 20'000'000, int repeats = 3, int* team = nullptr);
 
 } // namespace lbmix::lbm
