@@ -65,9 +65,12 @@ void register_bench(CLI::App& app, Action& action) {
   lb->add_flag("--thread-scan", lbm_opt.cfg.thread_scan,
                "Also measure 1..threads-1 threads and report both speed-ups (MLUPS and bandwidth)");
   lb->add_flag("--force", lbm_opt.cfg.with_force, "Include the Guo force field in the update");
-  lb->add_option("--prefetch-bytes", lbm_opt.prefetch,
-                 "Software prefetch distance of the step [bytes], 0 (none) to 65536, or auto (chosen per "
-                 "step parity from the lattice's own timed steps). The same lattice without it is timed too")
+  lb->add_option(
+        "--prefetch-bytes", lbm_opt.prefetch,
+        fmt::format("Software prefetch distance of the step [bytes], 0 (none) to {}, or auto (chosen "
+                    "per step parity from the lattice's own timed steps). The same lattice without "
+                    "it is timed too",
+                    lbm::max_prefetch_bytes))
       ->capture_default_str();
   lb->add_flag(
       "--prefetch-scan", lbm_opt.cfg.prefetch_scan,
@@ -89,9 +92,10 @@ void register_bench(CLI::App& app, Action& action) {
         } catch (const std::exception&) {
           used = 0;
         }
-        if (used != o.prefetch.size() || o.prefetch.empty() || v < 0 || v > 65536)
+        if (used != o.prefetch.size() || o.prefetch.empty() || v < 0 || v > lbm::max_prefetch_bytes)
           throw coupling::InputError(
-              fmt::format("--prefetch-bytes {}: accepted: auto, or 0 (none) to 65536 bytes", o.prefetch));
+              fmt::format("--prefetch-bytes {}: accepted: auto, or 0 (none) to {} bytes", o.prefetch,
+                          lbm::max_prefetch_bytes));
         o.cfg.prefetch_bytes = int(v);
       }
       o.cfg.precision = o.precision == "float"  ? lbm::BenchPrecision::Float

@@ -60,7 +60,7 @@ void bench_initialise(Lattice<Real>& lat, const BenchmarkConfig& cfg) {
 template <class Real>
 void finish_tuning(Lattice<Real>& lat) {
   if (const auto* tuner = lat.prefetch_tuner())
-    while (tuner->tuning(0) || tuner->tuning(1))
+    while (tuner->tuning())
       lat.step();
 }
 
@@ -174,9 +174,12 @@ Measured time_precision(const BenchmarkConfig& cfg, bool use_float, int prefetch
 } // namespace
 
 double benchmark_memory_bytes(const BenchmarkConfig& cfg) {
-  const double real = cfg.precision == BenchPrecision::Float ? 4.0 : 8.0;
+  LatticeConfig full; // populations, force and velocity: the most a bench lattice holds
+  full.with_force = true;
+  const double per_cell = cfg.precision == BenchPrecision::Float ? Lattice<float>::bytes_per_cell(full)
+                                                                 : Lattice<double>::bytes_per_cell(full);
   const double lattices = cfg.prefetch_scan ? double(PrefetchTuner::candidates.size() + 1) : 1.0;
-  return lattices * std::pow(double(cfg.size), 3.0) * real * (19 + 6);
+  return lattices * std::pow(double(cfg.size), 3.0) * per_cell;
 }
 
 std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg) {

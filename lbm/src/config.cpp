@@ -42,10 +42,11 @@ void validate(const LatticeConfig& cfg) {
           "the two {} faces must be both periodic or both walls (one periodic face alone has no partner)",
           axis_name[a]));
   }
-  if ((cfg.prefetch_bytes < 0 && cfg.prefetch_bytes != prefetch_auto) || cfg.prefetch_bytes > 65536)
-    throw std::invalid_argument(fmt::format("prefetch distance = {} bytes; accepted: 0 (none) to 65536, or "
+  if ((cfg.prefetch_bytes < 0 && cfg.prefetch_bytes != prefetch_auto) ||
+      cfg.prefetch_bytes > max_prefetch_bytes)
+    throw std::invalid_argument(fmt::format("prefetch distance = {} bytes; accepted: 0 (none) to {}, or "
                                             "{} (auto: tuned from the step's timings)",
-                                            cfg.prefetch_bytes, prefetch_auto));
+                                            cfg.prefetch_bytes, max_prefetch_bytes, prefetch_auto));
   const auto& c = cfg.collision;
   if (!(c.tau > 0.5) || !std::isfinite(c.tau))
     throw std::invalid_argument(

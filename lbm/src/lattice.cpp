@@ -695,9 +695,9 @@ namespace {
 // of a scalar (0.5 F, the constant force) through eight stores to the stack and two loads across
 // them, which wait for the stores to retire (a quarter of sample_row's samples on Zen 3).
 template <class Real>
-struct Cells8;
+struct CellVector;
 template <>
-struct Cells8<double> {
+struct CellVector<double> {
 #if defined(__AVX512F__)
   typedef double V __attribute__((vector_size(64)));
   typedef std::int64_t M __attribute__((vector_size(64)));
@@ -708,7 +708,7 @@ struct Cells8<double> {
   using I = std::int64_t;
 };
 template <>
-struct Cells8<float> {
+struct CellVector<float> {
   typedef float V __attribute__((vector_size(32)));
   typedef std::int32_t M __attribute__((vector_size(32)));
   using I = std::int32_t;
@@ -811,61 +811,61 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   };
   // Eight consecutive cells from idx as one vector of cells: the sums and operations of span_with
   // per lane; stored where the cell's mask byte has one of `bits`.
-  using V8 = typename Cells8<Real>::V;
-  using M8 = typename Cells8<Real>::M;
-  using I = typename Cells8<Real>::I;
-  constexpr int lanes = int(sizeof(V8) / sizeof(Real));
-  static_assert(8 % lanes == 0 && sizeof(M8) == sizeof(V8));
-  auto load8 = [](const Real* p) {
-    V8 v;
+  using CV = typename CellVector<Real>::V;
+  using CM = typename CellVector<Real>::M;
+  using I = typename CellVector<Real>::I;
+  constexpr int lanes = int(sizeof(CV) / sizeof(Real));
+  static_assert(8 % lanes == 0 && sizeof(CM) == sizeof(CV));
+  auto loadv = [](const Real* p) {
+    CV v;
     std::memcpy(&v, p, sizeof v);
     return v;
   };
-  auto store8 = [&](Real* p, const M8& keep, V8 v) {
-    v = keep ? v : load8(p);
+  auto storev = [&](Real* p, const CM& keep, CV v) {
+    v = keep ? v : loadv(p);
     std::memcpy(p, &v, sizeof v);
   };
   auto part_with = [&]<bool ConstF, bool Links>(std::size_t idx, const std::uint8_t* m,
                                                 const CellLinks* links) __attribute__((always_inline)) {
     const std::ptrdiff_t* off = Links ? links->read : slot;
-    V8 r, jx, jy, jz;
-    detail::moment_sums_of<V8>(
+    CV r, jx, jy, jz;
+    detail::moment_sums_of<CV>(
         [&](int i) __attribute__((always_inline)) {
-          V8 p = load8(fd + std::ptrdiff_t(idx) + off[i]);
+          CV p = loadv(fd + std::ptrdiff_t(idx) + off[i]);
           if constexpr (Links)
             p += links->read_add[i];
           return p;
         },
         r, jx, jy, jz);
-    V8 fx = {}, fy = {}, fz = {};
+    CV fx = {}, fy = {}, fz = {};
     if (ConstF) {
       fx += cf[0];
       fy += cf[1];
       fz += cf[2];
     } else if (force) {
-      fx = load8(force_[0].data() + idx);
-      fy = load8(force_[1].data() + idx);
-      fz = load8(force_[2].data() + idx);
+      fx = loadv(force_[0].data() + idx);
+      fy = loadv(force_[1].data() + idx);
+      fz = loadv(force_[2].data() + idx);
     }
     const auto u = velocity_of(r, jx, jy, jz, fx, fy, fz);
     if (whole_chunks) {
       // Every cell of the chunk (VelocitySample::whole_chunks): no load of the old values, whose
       // lines the blend below waits for where the array is not in cache.
       if (rho)
-        std::memcpy(rho + idx, &r, sizeof(V8));
-      std::memcpy(ux + idx, &u[0], sizeof(V8));
-      std::memcpy(uy + idx, &u[1], sizeof(V8));
-      std::memcpy(uz + idx, &u[2], sizeof(V8));
+        std::memcpy(rho + idx, &r, sizeof(CV));
+      std::memcpy(ux + idx, &u[0], sizeof(CV));
+      std::memcpy(uy + idx, &u[1], sizeof(CV));
+      std::memcpy(uz + idx, &u[2], sizeof(CV));
       return;
     }
-    M8 keep;
+    CM keep;
     for (int k = 0; k < lanes; ++k)
       keep[k] = (m[k] & bits) ? I(-1) : I(0);
     if (rho)
-      store8(rho + idx, keep, r);
-    store8(ux + idx, keep, u[0]);
-    store8(uy + idx, keep, u[1]);
-    store8(uz + idx, keep, u[2]);
+      storev(rho + idx, keep, r);
+    storev(ux + idx, keep, u[0]);
+    storev(uy + idx, keep, u[1]);
+    storev(uz + idx, keep, u[2]);
   };
   auto chunk_with = [&]<bool ConstF, bool Links>(std::size_t idx, const std::uint8_t* m,
                                                  const CellLinks* links) {

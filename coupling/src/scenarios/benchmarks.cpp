@@ -39,7 +39,7 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
   // choice, so that the timed steps, coupled and plain, run at it.
   int tuning_steps = 0;
   if (const auto* tuner = state.fluid->prefetch_tuner())
-    for (; tuner->tuning(0) || tuner->tuning(1); ++tuning_steps)
+    for (; tuner->tuning(); ++tuning_steps)
       step.advance(state);
   TimeStep& timed = step;
   // Timers from zero for the timed steps.
@@ -171,34 +171,33 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
       if (cfg.log)
         *cfg.log << "--thread-scan with 1 thread: nothing to compare (give --threads 2 or more)\n";
     } else {
-      omp_set_num_threads(1);
-      if (cfg.log)
-        *cfg.log << "the same at 1 thread:\n";
-      SystemState again = make();
-      const Timing t1 = time_steps(again, cfg.warmup, cfg.steps, cfg.log);
-      omp_set_num_threads(threads);
-      add("_t1", t1);
-      out.emplace_back("speedup_step", t1.step_s / tn.step_s);
-      // What the machine itself gives from 1 to `threads` threads, measured beside the step in the
-      // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
-      // speed at once) and the in-place stream, the fluid step's kind of traffic.
       struct Restore { // the thread count again, whatever happens below
         int n;
         ~Restore() { omp_set_num_threads(n); }
       } restore{threads};
       omp_set_num_threads(1);
+      if (cfg.log)
+        *cfg.log << "the same at 1 thread:\n";
+      SystemState again = make();
+      const Timing t1 = time_steps(again, cfg.warmup, cfg.steps, cfg.log);
+      add("_t1", t1);
+      // What the machine itself gives from 1 to `threads` threads, measured beside the step in the
+      // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
+      // speed at once) and the in-place stream, the fluid step's kind of traffic.
       const double c1 = lbm::measure_compute_seconds();
       const double s1 = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update_gb_s;
       omp_set_num_threads(threads);
       int team = threads;
       const double cn = lbm::measure_compute_seconds(20'000'000, 3, &team);
       const double sn = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update_gb_s;
-      out.emplace_back("speedup_compute_reference", team * c1 / cn);
-      out.emplace_back("speedup_stream_reference", sn / s1);
+      const double step = t1.step_s / tn.step_s, compute = team * c1 / cn, stream = sn / s1;
+      out.emplace_back("speedup_step", step);
+      out.emplace_back("speedup_compute_reference", compute);
+      out.emplace_back("speedup_stream_reference", stream);
       if (cfg.log)
         *cfg.log << fmt::format("speed-up from 1 to {} threads: the step {:.2f}; the machine's references "
                                 "measured beside it: arithmetic alone {:.2f}, the in-place stream {:.2f}\n",
-                                threads, t1.step_s / tn.step_s, team * c1 / cn, sn / s1);
+                                threads, step, compute, stream);
     }
   }
   return out;

@@ -138,7 +138,7 @@ void read_prefetch_key(ConfigReader& r, lbm::LatticeConfig& lc) {
   const int pf = lc.prefetch_bytes;
   const auto bytes = r.get_int_or_word("fluid.prefetch_bytes", "auto",
                                        pf == lbm::prefetch_auto ? std::nullopt : std::optional<long long>(pf),
-                                       0, 65536, "bytes");
+                                       0, lbm::max_prefetch_bytes, "bytes");
   lc.prefetch_bytes = bytes ? int(*bytes) : lbm::prefetch_auto;
 }
 

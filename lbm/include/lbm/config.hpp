@@ -62,8 +62,10 @@ struct Boundaries {
   bool periodic(int axis) const { return faces[2 * axis].type == FaceType::Periodic; }
 };
 
-// LatticeConfig::prefetch_bytes: the distance tuned at run time (prefetch_tuner.hpp).
+// LatticeConfig::prefetch_bytes: the distance tuned at run time (prefetch_tuner.hpp), and the
+// largest fixed one accepted (bytes).
 inline constexpr int prefetch_auto = -1;
+inline constexpr int max_prefetch_bytes = 65536;
 
 struct LatticeConfig {
   std::array<int, 3> size{32, 32, 32};

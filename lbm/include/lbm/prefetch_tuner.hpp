@@ -33,6 +33,8 @@ public:
   void record(int parity, double seconds);
   // Whether this parity is in a round (its next step times a candidate).
   bool tuning(int parity) const { return p_[parity & 1].sample < round_steps; }
+  // Whether either parity is (a lattice's steps alternate them: step until both have their choice).
+  bool tuning() const { return tuning(0) || tuning(1); }
   // The distance the last round chose; -1 before the first round ended.
   int chosen(int parity) const { return p_[parity & 1].chosen; }
   // Rounds completed for this parity.
