@@ -3,6 +3,7 @@ add_executable(test_coupling
   benchmarks_test.cpp
   case_config_test.cpp
   config_test.cpp
+  octet_test.cpp
   output_test.cpp
   progress_timers_test.cpp
   reference_test.cpp
@@ -11,6 +12,8 @@ add_executable(test_coupling
   tank_diagnostics_test.cpp
   units_test.cpp)
 target_link_libraries(test_coupling PRIVATE lbmix::coupling GTest::gtest_main lbmix_options)
+# octet_test.cpp holds a private header of the library (its eight-lane sums) to a scalar model.
+target_include_directories(test_coupling PRIVATE ${PROJECT_SOURCE_DIR}/coupling/src/step)
 # The reference CSVs are checked against the C++ tables.
 target_compile_definitions(test_coupling PRIVATE LBMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_coupling PROPERTIES LABELS coupling DISCOVERY_TIMEOUT 60)
