@@ -226,8 +226,8 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
     log(fmt::format("threads {}: measuring memory bandwidth over {:.2f} GB ...", t, cfg.stream_bytes * 1e-9));
     const BandwidthResult bw = measure_bandwidth(cfg.stream_bytes);
     log(fmt::format("  copy {:.1f} GB/s, triad {:.1f} GB/s, non-temporal copy {:.1f} GB/s, in-place update "
-                    "{:.1f} GB/s",
-                    bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s));
+                    "{:.1f} GB/s (19 arrays together {:.1f} GB/s)",
+                    bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s, bw.update19_gb_s));
     const std::string suffix = (t == threads) ? "" : fmt::format("_t{}", t);
     // One precision at t threads: its figures into `out` (named after it), its best-block MLUPS
     // returned.
@@ -283,6 +283,7 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
       out.emplace_back("stream_triad_gb_s", bw.triad_gb_s);
       out.emplace_back("stream_copy_nt_gb_s", bw.copy_nt_gb_s);
       out.emplace_back("stream_update_gb_s", bw.update_gb_s);
+      out.emplace_back("stream_update19_gb_s", bw.update19_gb_s);
     }
     scan.push_back({t, {first, bw.best_gb_s}});
   }

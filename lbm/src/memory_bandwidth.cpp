@@ -24,9 +24,42 @@ double best_seconds(int repeats, Fn&& fn) {
   }
   return best;
 }
+
+// The lattice's lines moved alone: 19 arrays updated in place together (f_q = s f_q, q = 0..18, at
+// one cell index, 8 cells at a time), as the local step of the AA pattern reads and writes back the
+// populations of its cells: 19 read and 19 write streams a thread, which the hardware prefetchers
+// follow otherwise than one stream. The arrays are padded as the lattice's are (192 bytes between
+// them), over `bytes_total` in all. Returns the best of `repeats`, in GB/s (16 B an element).
+double measure_update19(std::size_t bytes_total, int repeats) {
+  constexpr int q_count = 19;
+  const std::ptrdiff_t m = std::ptrdiff_t(bytes_total / (q_count * sizeof(double))) / 8 * 8;
+  const std::ptrdiff_t stride = m + 192 / std::ptrdiff_t(sizeof(double));
+  AlignedBuffer<double> f{std::size_t(stride * q_count)};
+  double* pf = f.data();
+  // First touch by the threads that update the same cells (static schedule in both loops).
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t c = 0; c < m; c += 8)
+    for (int q = 0; q < q_count; ++q)
+      for (int k = 0; k < 8; ++k)
+        pf[q * stride + c + k] = 1.0 + 0.01 * q;
+  const double t = best_seconds(repeats, [&] {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t c = 0; c < m; c += 8)
+      for (int q = 0; q < q_count; ++q) {
+        double* p = pf + q * stride + c;
+#pragma omp simd aligned(p : 64)
+        for (int k = 0; k < 8; ++k)
+          p[k] = 0.999 * p[k];
+      }
+  });
+  return 2.0 * double(m) * q_count * sizeof(double) / t * 1e-9;
+}
 } // namespace
 
 BandwidthResult measure_bandwidth(std::size_t bytes_total, int repeats) {
+  BandwidthResult r{};
+  // First, in a function of its own: its arrays are freed before the three below are allocated.
+  r.update19_gb_s = measure_update19(bytes_total, repeats);
   const std::ptrdiff_t n = std::ptrdiff_t(bytes_total / (3 * sizeof(double))) / 8 * 8;
   AlignedBuffer<double> a{std::size_t(n)}, b{std::size_t(n)}, c{std::size_t(n)};
   double* pa = a.data();
@@ -64,13 +97,12 @@ BandwidthResult measure_bandwidth(std::size_t bytes_total, int repeats) {
     for (std::ptrdiff_t i = 0; i < n; ++i)
       pb[i] = 0.999 * pb[i];
   });
-  BandwidthResult r{};
   const double bytes = double(n) * sizeof(double);
   r.copy_gb_s = 3.0 * bytes / t_copy * 1e-9;
   r.triad_gb_s = 4.0 * bytes / t_triad * 1e-9;
   r.copy_nt_gb_s = t_nt > 0.0 ? 2.0 * bytes / t_nt * 1e-9 : 0.0;
   r.update_gb_s = 2.0 * bytes / t_update * 1e-9;
-  r.best_gb_s = std::max({r.copy_gb_s, r.triad_gb_s, r.copy_nt_gb_s, r.update_gb_s});
+  r.best_gb_s = std::max({r.copy_gb_s, r.triad_gb_s, r.copy_nt_gb_s, r.update_gb_s, r.update19_gb_s});
   r.bytes_total = std::size_t(3 * bytes);
   return r;
 }

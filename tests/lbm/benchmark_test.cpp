@@ -69,6 +69,28 @@ TEST(LbmBenchmark, FixedDistanceIsTaken) {
   EXPECT_EQ(f.count("prefetch_scan_mlups_double_even_auto"), 0u);
 }
 
+// The bandwidth reference of the roofline: all five kernels give a finite, positive rate, and the
+// reference is the highest of them, the 19-array in-place update (the lattice's own lines) included;
+// the bench reports that reference as stream_gb_s.
+TEST(LbmBenchmark, BandwidthReferenceIsTheBestOfItsKernels) {
+  const BandwidthResult bw = measure_bandwidth(std::size_t(1) << 22, 2);
+  for (double g : {bw.copy_gb_s, bw.triad_gb_s, bw.update_gb_s, bw.update19_gb_s}) {
+    EXPECT_GT(g, 0.0);
+    EXPECT_TRUE(std::isfinite(g));
+  }
+  EXPECT_EQ(bw.best_gb_s,
+            std::max({bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s, bw.update19_gb_s}));
+  BenchmarkConfig cfg;
+  cfg.size = 8;
+  cfg.steps = 2;
+  cfg.stream_bytes = std::size_t(1) << 22;
+  const auto f = figures(cfg);
+  ASSERT_TRUE(f.count("stream_update19_gb_s"));
+  EXPECT_GT(f.at("stream_update19_gb_s"), 0.0);
+  EXPECT_GE(f.at("stream_gb_s"), f.at("stream_update19_gb_s"));
+  EXPECT_GE(f.at("stream_gb_s"), f.at("stream_update_gb_s"));
+}
+
 // The compute probe (the arithmetic reference of `bench coupled --thread-scan`) runs and gives a
 // positive, finite time (its speed is not tested).
 TEST(LbmBenchmark, ComputeProbeGivesATime) {

@@ -183,21 +183,22 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
       add("_t1", t1);
       // What the machine itself gives from 1 to `threads` threads, measured beside the step in the
       // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
-      // speed at once) and the in-place stream, the fluid step's kind of traffic.
+      // speed at once) and the in-place stream of 19 arrays, the fluid step's lines.
       const double c1 = lbm::measure_compute_seconds();
-      const double s1 = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update_gb_s;
+      const double s1 = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update19_gb_s;
       omp_set_num_threads(threads);
       int team = threads;
       const double cn = lbm::measure_compute_seconds(20'000'000, 3, &team);
-      const double sn = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update_gb_s;
+      const double sn = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update19_gb_s;
       const double step = t1.step_s / tn.step_s, compute = team * c1 / cn, stream = sn / s1;
       out.emplace_back("speedup_step", step);
       out.emplace_back("speedup_compute_reference", compute);
       out.emplace_back("speedup_stream_reference", stream);
       if (cfg.log)
-        *cfg.log << fmt::format("speed-up from 1 to {} threads: the step {:.2f}; the machine's references "
-                                "measured beside it: arithmetic alone {:.2f}, the in-place stream {:.2f}\n",
-                                threads, step, compute, stream);
+        *cfg.log << fmt::format(
+            "speed-up from 1 to {} threads: the step {:.2f}; the machine's references "
+            "measured beside it: arithmetic alone {:.2f}, the in-place stream of 19 arrays {:.2f}\n",
+            threads, step, compute, stream);
     }
   }
   return out;
