@@ -27,9 +27,10 @@ double best_seconds(int repeats, Fn&& fn) {
 
 // The lattice's lines moved alone: 19 arrays updated in place together (f_q = s f_q, q = 0..18, at
 // one cell index, 8 cells at a time), as the local step of the AA pattern reads and writes back the
-// populations of its cells: 19 read and 19 write streams a thread, which the hardware prefetchers
-// follow otherwise than one stream. The arrays are padded as the lattice's are (192 bytes between
-// them), over `bytes_total` in all. Returns the best of `repeats`, in GB/s (16 B an element).
+// populations of its cells: 19 read and 19 write streams a thread, which a machine may serve faster
+// than one stream (the Intel kind: 61-63 GB/s against 42-46). The arrays are padded as the
+// lattice's are (192 bytes between them), over `bytes_total` in all. Returns the best of `repeats`,
+// in GB/s (16 B an element).
 double measure_update19(std::size_t bytes_total, int repeats) {
   constexpr int q_count = 19;
   const std::ptrdiff_t m = std::ptrdiff_t(bytes_total / (q_count * sizeof(double))) / 8 * 8;
