@@ -64,6 +64,18 @@ void finish_tuning(Lattice<Real>& lat) {
       lat.step();
 }
 
+// Each kernel's better rate of two measurements (and the best of those).
+BandwidthResult better_of(const BandwidthResult& a, const BandwidthResult& b) {
+  BandwidthResult r = a;
+  r.copy_gb_s = std::max(a.copy_gb_s, b.copy_gb_s);
+  r.triad_gb_s = std::max(a.triad_gb_s, b.triad_gb_s);
+  r.copy_nt_gb_s = std::max(a.copy_nt_gb_s, b.copy_nt_gb_s);
+  r.update_gb_s = std::max(a.update_gb_s, b.update_gb_s);
+  r.update19_gb_s = std::max(a.update19_gb_s, b.update19_gb_s);
+  r.best_gb_s = std::max(a.best_gb_s, b.best_gb_s);
+  return r;
+}
+
 template <class Real>
 Measured time_lattice(const BenchmarkConfig& cfg, int prefetch_bytes) {
   const LatticeConfig lc = bench_config(cfg, prefetch_bytes);
@@ -224,10 +236,13 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
   for (int t : thread_counts) {
     omp_set_num_threads(t);
     log(fmt::format("threads {}: measuring memory bandwidth over {:.2f} GB ...", t, cfg.stream_bytes * 1e-9));
-    const BandwidthResult bw = measure_bandwidth(cfg.stream_bytes);
-    log(fmt::format("  copy {:.1f} GB/s, triad {:.1f} GB/s, non-temporal copy {:.1f} GB/s, in-place update "
-                    "{:.1f} GB/s (19 arrays together {:.1f} GB/s)",
-                    bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s, bw.update19_gb_s));
+    auto log_bandwidth = [&](const BandwidthResult& bw) {
+      log(fmt::format("  copy {:.1f} GB/s, triad {:.1f} GB/s, non-temporal copy {:.1f} GB/s, in-place update "
+                      "{:.1f} GB/s (19 arrays together {:.1f} GB/s)",
+                      bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s, bw.update19_gb_s));
+    };
+    const BandwidthResult bw_before = measure_bandwidth(cfg.stream_bytes);
+    log_bandwidth(bw_before);
     const std::string suffix = (t == threads) ? "" : fmt::format("_t{}", t);
     // One precision at t threads: its figures into `out` (named after it), its best-block MLUPS
     // returned.
@@ -275,6 +290,13 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
       if (t == threads)
         mlups_f_full = mlups;
     }
+    // The streams again after the lattice, and each kernel's better rate of the two: a slow spell
+    // of a shared machine at either end does not leave the roofline's reference below what the
+    // machine gave the lattice in between.
+    log("  memory bandwidth again, after the lattice ...");
+    const BandwidthResult bw_after = measure_bandwidth(cfg.stream_bytes);
+    log_bandwidth(bw_after);
+    const BandwidthResult bw = better_of(bw_before, bw_after);
     if (t != threads)
       out.emplace_back("stream_gb_s" + suffix, bw.best_gb_s);
     else {
@@ -284,6 +306,8 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
       out.emplace_back("stream_copy_nt_gb_s", bw.copy_nt_gb_s);
       out.emplace_back("stream_update_gb_s", bw.update_gb_s);
       out.emplace_back("stream_update19_gb_s", bw.update19_gb_s);
+      out.emplace_back("stream_gb_s_before_lattice", bw_before.best_gb_s);
+      out.emplace_back("stream_gb_s_after_lattice", bw_after.best_gb_s);
     }
     scan.push_back({t, {first, bw.best_gb_s}});
   }

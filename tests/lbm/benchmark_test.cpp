@@ -71,7 +71,8 @@ TEST(LbmBenchmark, FixedDistanceIsTaken) {
 
 // The bandwidth reference of the roofline: all five kernels give a finite, positive rate, and the
 // reference is the highest of them, the 19-array in-place update (the lattice's own lines) included;
-// the bench reports that reference as stream_gb_s.
+// the bench reports that reference as stream_gb_s, the better of a measurement before the lattice and
+// one after it.
 TEST(LbmBenchmark, BandwidthReferenceIsTheBestOfItsKernels) {
   const BandwidthResult bw = measure_bandwidth(std::size_t(1) << 22, 2);
   for (double g : {bw.copy_gb_s, bw.triad_gb_s, bw.update_gb_s, bw.update19_gb_s}) {
@@ -89,6 +90,10 @@ TEST(LbmBenchmark, BandwidthReferenceIsTheBestOfItsKernels) {
   EXPECT_GT(f.at("stream_update19_gb_s"), 0.0);
   EXPECT_GE(f.at("stream_gb_s"), f.at("stream_update19_gb_s"));
   EXPECT_GE(f.at("stream_gb_s"), f.at("stream_update_gb_s"));
+  // Measured before and after the lattice; the reference is the better of the two.
+  ASSERT_TRUE(f.count("stream_gb_s_before_lattice") && f.count("stream_gb_s_after_lattice"));
+  EXPECT_EQ(f.at("stream_gb_s"),
+            std::max(f.at("stream_gb_s_before_lattice"), f.at("stream_gb_s_after_lattice")));
 }
 
 // The compute probe (the arithmetic reference of `bench coupled --thread-scan`) runs and gives a
