@@ -291,8 +291,8 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
         mlups_f_full = mlups;
     }
     // The streams again after the lattice, and each kernel's better rate of the two: a slow spell
-    // of a shared machine at either end does not leave the roofline's reference below what the
-    // machine gave the lattice in between.
+    // of a shared machine at one end no longer sets the roofline's reference (one over both ends
+    // still can).
     log("  memory bandwidth again, after the lattice ...");
     const BandwidthResult bw_after = measure_bandwidth(cfg.stream_bytes);
     log_bandwidth(bw_after);
