@@ -24,6 +24,7 @@ double best_seconds(int repeats, Fn&& fn) {
   }
   return best;
 }
+} // namespace
 
 // The lattice's lines moved alone: 19 arrays updated in place together (f_q = s f_q, q = 0..18, at
 // one cell index, 8 cells at a time), as the local step of the AA pattern reads and writes back the
@@ -34,6 +35,8 @@ double best_seconds(int repeats, Fn&& fn) {
 double measure_update19(std::size_t bytes_total, int repeats) {
   constexpr int q_count = 19;
   const std::ptrdiff_t m = std::ptrdiff_t(bytes_total / (q_count * sizeof(double))) / 8 * 8;
+  if (m == 0)
+    return 0.0; // too small for one chunk of each array
   const std::ptrdiff_t stride = m + 192 / std::ptrdiff_t(sizeof(double));
   AlignedBuffer<double> f{std::size_t(stride * q_count)};
   double* pf = f.data();
@@ -55,13 +58,14 @@ double measure_update19(std::size_t bytes_total, int repeats) {
   });
   return 2.0 * double(m) * q_count * sizeof(double) / t * 1e-9;
 }
-} // namespace
 
 BandwidthResult measure_bandwidth(std::size_t bytes_total, int repeats) {
   BandwidthResult r{};
   // First, in a function of its own: its arrays are freed before the three below are allocated.
   r.update19_gb_s = measure_update19(bytes_total, repeats);
   const std::ptrdiff_t n = std::ptrdiff_t(bytes_total / (3 * sizeof(double))) / 8 * 8;
+  if (n == 0)
+    return r; // too small for the three arrays: every rate 0
   AlignedBuffer<double> a{std::size_t(n)}, b{std::size_t(n)}, c{std::size_t(n)};
   double* pa = a.data();
   double* pb = b.data();

@@ -81,6 +81,13 @@ TEST(LbmBenchmark, BandwidthReferenceIsTheBestOfItsKernels) {
   }
   EXPECT_EQ(bw.best_gb_s,
             std::max({bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s, bw.update19_gb_s}));
+  EXPECT_GT(measure_update19(std::size_t(1) << 22, 1), 0.0);
+  // Too small for a chunk of 8 elements of each array (19 x 64 B) or for the three arrays: rates 0,
+  // not a division by a zero time.
+  EXPECT_EQ(measure_update19(19 * 64 - 1, 1), 0.0);
+  const BandwidthResult tiny = measure_bandwidth(3 * 64 - 1, 1);
+  EXPECT_EQ(tiny.best_gb_s, 0.0);
+  EXPECT_EQ(tiny.update19_gb_s, 0.0);
   BenchmarkConfig cfg;
   cfg.size = 8;
   cfg.steps = 2;

@@ -185,11 +185,11 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
       // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
       // speed at once) and the in-place stream of 19 arrays, the fluid step's lines.
       const double c1 = lbm::measure_compute_seconds();
-      const double s1 = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update19_gb_s;
+      const double s1 = lbm::measure_update19(std::size_t(1) << 28, 4);
       omp_set_num_threads(threads);
       int team = threads;
       const double cn = lbm::measure_compute_seconds(20'000'000, 3, &team);
-      const double sn = lbm::measure_bandwidth(std::size_t(1) << 28, 4).update19_gb_s;
+      const double sn = lbm::measure_update19(std::size_t(1) << 28, 4);
       const double step = t1.step_s / tn.step_s, compute = team * c1 / cn, stream = sn / s1;
       out.emplace_back("speedup_step", step);
       out.emplace_back("speedup_compute_reference", compute);

@@ -23,8 +23,13 @@ struct BandwidthResult {
 
 // Runs each kernel `repeats` times, over three arrays of `bytes_total`/3 bytes (about 1 GB by
 // default, far beyond any cache) or, for the 19-array update, over 19 of `bytes_total`/19, and keeps
-// the best time of each.
+// the best time of each; every rate 0 where `bytes_total` is too small for the arrays.
 BandwidthResult measure_bandwidth(std::size_t bytes_total = std::size_t(1) << 30, int repeats = 6);
+
+// The 19-array in-place update alone (BandwidthResult::update19_gb_s), over 19 arrays of
+// `bytes_total`/19 bytes, the best of `repeats`; 0 where `bytes_total` is too small for 8 elements
+// of each array.
+double measure_update19(std::size_t bytes_total = std::size_t(1) << 30, int repeats = 6);
 
 // Seconds in which each of the current OpenMP threads runs the same `iterations` rounds of 48
 // independent multiply-adds held in registers (no memory traffic), the best of `repeats`. The time

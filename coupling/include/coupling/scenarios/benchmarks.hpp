@@ -37,7 +37,7 @@ struct CoupledBenchmarkConfig {
 // thread_scan the same at 1 thread (suffix _t1), speedup_step (1-thread step time over the
 // multi-thread one) and, measured in the same run, the machine's own speed-ups from 1 to `threads`:
 // speedup_compute_reference (arithmetic alone, lbm::measure_compute_seconds) and
-// speedup_stream_reference (the in-place stream of 19 arrays, lbm::BandwidthResult::update19_gb_s).
+// speedup_stream_reference (the in-place stream of 19 arrays, lbm::measure_update19).
 std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledBenchmarkConfig& cfg);
 
 } // namespace lbmix::coupling
