@@ -232,7 +232,8 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
   out.emplace_back("with_force", cfg.with_force ? 1.0 : 0.0);
 
   double mlups_d_full = 0.0, mlups_f_full = 0.0, bw_full = 0.0;
-  std::vector<std::pair<int, std::array<double, 2>>> scan; // threads -> (mlups of the first precision, bw)
+  std::vector<std::pair<int, std::array<double, 2>>> scan; // threads -> (mlups of the first precision,
+                                                           // the 19-array update's GB/s)
   for (int t : thread_counts) {
     omp_set_num_threads(t);
     log(fmt::format("threads {}: measuring memory bandwidth over {:.2f} GB ...", t, cfg.stream_bytes * 1e-9));
@@ -309,7 +310,9 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
       out.emplace_back("stream_gb_s_before_lattice", bw_before.best_gb_s);
       out.emplace_back("stream_gb_s_after_lattice", bw_after.best_gb_s);
     }
-    scan.push_back({t, {first, bw.best_gb_s}});
+    // The scan's bandwidth speed-up from one kernel at every thread count (the lattice's own
+    // lines), not from whichever of the five was quickest at each.
+    scan.push_back({t, {first, bw.update19_gb_s}});
   }
 
   // Minimal traffic of one D3Q19 update: read and write 19 populations (+ the force if used).
