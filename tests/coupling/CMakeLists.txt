@@ -12,8 +12,16 @@ add_executable(test_coupling
   tank_diagnostics_test.cpp
   units_test.cpp)
 target_link_libraries(test_coupling PRIVATE lbmix::coupling GTest::gtest_main lbmix_options)
-# octet_test.cpp holds a private header of the library (its eight-lane sums) to a scalar model.
+# octet_test.cpp holds a private header of the library (its eight-lane sums) to a scalar model;
+# octet_avx2_test.cpp does the same for the 256-bit form, built without AVX-512 where the compiler
+# can be told so (on an AVX-512 machine both forms are then tested).
 target_include_directories(test_coupling PRIVATE ${PROJECT_SOURCE_DIR}/coupling/src/step)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-mno-avx512f LBMIX_HAS_NO_AVX512F_FLAG)
+if(LBMIX_HAS_NO_AVX512F_FLAG)
+  target_sources(test_coupling PRIVATE octet_avx2_test.cpp)
+  set_source_files_properties(octet_avx2_test.cpp PROPERTIES COMPILE_OPTIONS -mno-avx512f)
+endif()
 # The reference CSVs are checked against the C++ tables.
 target_compile_definitions(test_coupling PRIVATE LBMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_coupling PROPERTIES LABELS coupling DISCOVERY_TIMEOUT 60)

@@ -6,6 +6,11 @@
 // validation figure (ten Cate E4) compared them.
 #include "octet.hpp"
 
+// octet_avx2_test.cpp includes this file with its own suite name and the 256-bit form.
+#ifndef LBMIX_OCTET_SUITE
+#define LBMIX_OCTET_SUITE InternalLanes
+#endif
+
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -20,6 +25,7 @@ namespace {
 
 using lbmix::coupling::detail::add_internal_chunk;
 using lbmix::coupling::detail::Oct;
+using lbmix::coupling::detail::oct_vector_bits;
 
 // The lanes as the vector forms define them, one double each: std::fma rounds once, as the fused
 // instructions do; max and min as the instructions' (the second operand when the first is not
@@ -118,7 +124,7 @@ std::uint64_t bits(double x) {
   return std::bit_cast<std::uint64_t>(x);
 }
 
-TEST(InternalLanes, VectorFormEqualsTheLaneModelBitForBit) {
+TEST(LBMIX_OCTET_SUITE, VectorFormEqualsTheLaneModelBitForBit) {
   std::mt19937_64 rng(20261221);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), expo(-6.0, 2.0);
   std::uniform_int_distribution<int> runs_of(1, 12), count_of(1, 40);
@@ -154,7 +160,7 @@ TEST(InternalLanes, VectorFormEqualsTheLaneModelBitForBit) {
   EXPECT_GT(distinct_order, 1000);
 }
 
-TEST(InternalLanes, MaskedLanesAddNothing) {
+TEST(LBMIX_OCTET_SUITE, MaskedLanesAddNothing) {
   // A run of 3 cells whose lanes past its end hold NaN: the masked lanes neither read nor add them.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> u(11, nan);
@@ -169,9 +175,16 @@ TEST(InternalLanes, MaskedLanesAddNothing) {
   EXPECT_EQ(a.P0.sum(), 0.25 - 0.5 + 0.125);
 }
 
+#ifdef LBMIX_OCTET_EXPECT_BITS
+// The form this file was built for is the one it tests (the build's flags took effect).
+TEST(LBMIX_OCTET_SUITE, BuiltForTheExpectedForm) {
+  EXPECT_EQ(oct_vector_bits, LBMIX_OCTET_EXPECT_BITS);
+}
+#endif
+
 } // namespace
 #else
-TEST(InternalLanes, NoVectorForm) {
+TEST(LBMIX_OCTET_SUITE, NoVectorForm) {
   GTEST_SKIP() << "built without AVX-512 or AVX2 with FMA: cells summed one by one";
 }
 #endif

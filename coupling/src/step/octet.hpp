@@ -9,6 +9,16 @@
 #define LBMIX_INTERNAL_LANES 1
 
 namespace lbmix::coupling::detail {
+// Each form in an inline namespace of its own, so that a translation unit built for the other form
+// (the test of the 256-bit form on an AVX-512 machine, tests/coupling/octet_avx2_test.cpp) defines
+// other symbols, not a second definition of these.
+#if defined(__AVX512F__)
+inline namespace lanes512 {
+inline constexpr int oct_vector_bits = 512;
+#else
+inline namespace lanes256 {
+inline constexpr int oct_vector_bits = 256;
+#endif
 
 // Eight lanes of doubles for the internal-fluid momentum's sums (measure_internal_momentum): one
 // 512-bit vector with AVX-512, two 256-bit halves (lanes 0-3, 4-7) with AVX2 and FMA, each lane
@@ -93,6 +103,7 @@ inline void add_internal_chunk(unsigned k, const L& lane_x, const L& ry, const L
   L2 = L::fmadd(phi, L::fmsub(lane_x, uy, ry * ux), L2);
 }
 
+} // namespace lanes512 / lanes256
 } // namespace lbmix::coupling::detail
 #else
 #define LBMIX_INTERNAL_LANES 0
