@@ -234,14 +234,14 @@ std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig&
   double mlups_d_full = 0.0, mlups_f_full = 0.0, bw_full = 0.0;
   std::vector<std::pair<int, std::array<double, 2>>> scan; // threads -> (mlups of the first precision,
                                                            // the 19-array update's GB/s)
+  auto log_bandwidth = [&](const BandwidthResult& bw) {
+    log(fmt::format("  copy {:.1f} GB/s, triad {:.1f} GB/s, non-temporal copy {:.1f} GB/s, in-place update "
+                    "{:.1f} GB/s (19 arrays together {:.1f} GB/s)",
+                    bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s, bw.update19_gb_s));
+  };
   for (int t : thread_counts) {
     omp_set_num_threads(t);
     log(fmt::format("threads {}: measuring memory bandwidth over {:.2f} GB ...", t, cfg.stream_bytes * 1e-9));
-    auto log_bandwidth = [&](const BandwidthResult& bw) {
-      log(fmt::format("  copy {:.1f} GB/s, triad {:.1f} GB/s, non-temporal copy {:.1f} GB/s, in-place update "
-                      "{:.1f} GB/s (19 arrays together {:.1f} GB/s)",
-                      bw.copy_gb_s, bw.triad_gb_s, bw.copy_nt_gb_s, bw.update_gb_s, bw.update19_gb_s));
-    };
     const BandwidthResult bw_before = measure_bandwidth(cfg.stream_bytes);
     log_bandwidth(bw_before);
     const std::string suffix = (t == threads) ? "" : fmt::format("_t{}", t);

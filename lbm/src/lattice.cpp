@@ -42,14 +42,6 @@ template CollisionParams<double> make_params<double>(const CollisionConfig&);
 
 namespace {
 
-// Padding between direction arrays: 192 bytes, so the 19 arrays start at 19 different offsets
-// modulo 4 KiB (no L1 set or 4K-aliasing conflicts between the streams of one row).
-template <class Real>
-std::size_t padded_stride(std::size_t n) {
-  const std::size_t line = 64 / sizeof(Real);
-  return ((n + line - 1) / line) * line + 192 / sizeof(Real);
-}
-
 // Where one population of cell (x,y,z) comes from (read) or goes to (write) in the odd (neighbour)
 // step of the AA pattern, boundaries applied. `offset` is an index into the population array,
 // `add` the moving-wall term.
@@ -241,7 +233,7 @@ Lattice<Real>::Lattice(const LatticeConfig& cfg) : cfg_(cfg) {
   ny_ = std::size_t(cfg_.size[1]);
   nz_ = std::size_t(cfg_.size[2]);
   n_ = nx_ * ny_ * nz_;
-  stride_ = padded_stride<Real>(n_);
+  stride_ = population_stride(n_);
   f_ = AlignedBuffer<Real>(stride_ * Q);
   for (int a = 0; a < 3; ++a) {
     velocity_[a] = AlignedBuffer<Real>(n_);
@@ -1028,6 +1020,12 @@ double Lattice<Real>::bytes_per_cell(const LatticeConfig& cfg) {
     b += 3 * sizeof(Real);
   b += 3 * sizeof(Real); // velocity field
   return b;
+}
+
+template <class Real>
+std::size_t Lattice<Real>::population_stride(std::size_t cells) {
+  const std::size_t line = 64 / sizeof(Real);
+  return ((cells + line - 1) / line) * line + 192 / sizeof(Real);
 }
 
 template class Lattice<float>;

@@ -1,6 +1,7 @@
 #include "lbm/memory_bandwidth.hpp"
 
 #include "lbm/aligned_buffer.hpp"
+#include "lbm/lattice.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -30,14 +31,14 @@ double best_seconds(int repeats, Fn&& fn) {
 // one cell index, 8 cells at a time), as the local step of the AA pattern reads and writes back the
 // populations of its cells: 19 read and 19 write streams a thread, which a machine may serve faster
 // than one stream (the Intel kind: 61-63 GB/s against 42-46). The arrays are padded as the
-// lattice's are (192 bytes between them), over `bytes_total` in all. Returns the best of `repeats`,
-// in GB/s (16 B an element).
+// lattice's are (Lattice::population_stride), over `bytes_total` in all. Returns the best of
+// `repeats`, in GB/s (16 B an element).
 double measure_update19(std::size_t bytes_total, int repeats) {
   constexpr int q_count = 19;
   const std::ptrdiff_t m = std::ptrdiff_t(bytes_total / (q_count * sizeof(double))) / 8 * 8;
   if (m == 0)
     return 0.0; // too small for one chunk of each array
-  const std::ptrdiff_t stride = m + 192 / std::ptrdiff_t(sizeof(double));
+  const auto stride = std::ptrdiff_t(Lattice<double>::population_stride(std::size_t(m)));
   AlignedBuffer<double> f{std::size_t(stride * q_count)};
   double* pf = f.data();
   // First touch by the threads that update the same cells (static schedule in both loops).

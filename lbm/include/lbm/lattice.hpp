@@ -149,6 +149,10 @@ public:
   // Bytes this lattice allocated, and the bytes per cell a configuration needs.
   std::size_t memory_bytes() const;
   static double bytes_per_cell(const LatticeConfig& cfg);
+  // Elements from one direction array to the next for `cells` cells: rounded up to a cache line,
+  // plus 192 bytes, so the 19 arrays start at 19 different offsets modulo 4 KiB (no L1 set or
+  // 4K-aliasing conflicts between the streams of one row).
+  static std::size_t population_stride(std::size_t cells);
 
 private:
   void first_touch();
