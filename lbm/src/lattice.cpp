@@ -898,12 +898,57 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
   if ((interior_row || links) && hi_all >= lo_all + 8) {
     const CellLinks* body = interior_row ? nullptr : &links[1];
     const std::uint64_t any = 0x0101010101010101ull * bits;
-    for (std::size_t x0 = lo_all; x0 < hi_all; x0 += 8) {
+    // The next row's lines, one row ahead (speed only): the sampled cells lie in short scattered
+    // spans (a sphere's support crosses a row in 2-3 chunks), which the hardware prefetchers do not
+    // follow, and the planes just stepped have mostly left the core's cache; a sampled chunk's 19
+    // population lines (38 where it straddles lines) and its force lines are asked for while the
+    // chunk at the same x in this row is computed (a support's rows y and y + 1 hold nearly the same
+    // chunks). The next row's populations through its own links (a face row at odd time), as its
+    // sampling reads them.
+    const std::ptrdiff_t* next_off = nullptr;
+    if (y + 1 < ny) {
+      if (even || (y + 2 < ny && z > 0 && z + 1 < nz))
+        next_off = slot;
+      else if (links)
+        next_off = (&links_[row_links(y + 1, z)])[1].read;
+    }
+    const std::size_t next = row + nx_;
+    auto fetch_next = [&](std::size_t c0) __attribute__((always_inline)) {
+      std::uint64_t mn;
+      std::memcpy(&mn, mask + next + c0, 8);
+      if (!(mn & any))
+        return;
+      auto at = [&](const Real* q, std::ptrdiff_t k) { // no pointer formed outside the array
+        return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
+                                             std::uintptr_t(k) * sizeof(Real));
+      };
+      const std::ptrdiff_t idx = std::ptrdiff_t(next + c0);
+      for (int i = 0; i < Q; ++i) {
+        __builtin_prefetch(at(fd, idx + next_off[i]), 0);
+        __builtin_prefetch(at(fd, idx + next_off[i] + 7), 0);
+      }
+      if (force && !const_force)
+        for (int a = 0; a < 3; ++a) {
+          __builtin_prefetch(at(force_[a].data(), idx), 0);
+          __builtin_prefetch(at(force_[a].data(), idx + 7), 0);
+        }
+    };
+    // The chunks start on the cache lines of the cell arrays where the row allows (speed only): a
+    // chunk on a line reads one line of each velocity, force and unshifted population array,
+    // against two where it straddles one (at odd time 29 + 6 lines a chunk on a line against 33 +
+    // 12 from x = 1 of a row that starts on one; up to 50 at either time from the start of a row
+    // off a line, as most are where nx is not a multiple of 8). So the starts after the first are
+    // multiples of 8 cells in memory; a first chunk before them overlaps the next (its cells
+    // computed twice, to the same values), computed only where it holds sampled cells.
+    const std::size_t row_phase = row % 8;
+    for (std::size_t x0 = lo_all; x0 < hi_all; x0 += 8 - (row_phase + x0) % 8) {
       const std::size_t c0 = std::min(x0, hi_all - 8);
       std::uint64_t mb;
       std::memcpy(&mb, mask + row + c0, 8);
       if (!(mb & any))
         continue;
+      if (next_off)
+        fetch_next(c0);
       if (const_force)
         body ? chunk_with.template operator()<true, true>(row + c0, mask + row + c0, body)
              : chunk_with.template operator()<true, false>(row + c0, mask + row + c0, nullptr);

@@ -156,6 +156,27 @@ TEST(VelocitySample, FusedEqualsStepThenMaskedMomentsWalls) {
   }
 }
 
+// Rows of 37 cells: their starts at every offset from a cache line (the chunks start on the lines
+// after a row's first, overlapping it), with walls and periodic faces (37 x 33 x 31 = 37 851 cells:
+// the fused path, against the step then the masked sampling); besides the random balls every third
+// row whole, and in every other row one x that steps through the row. (That the masked sampling
+// covers every cell at every offset, against the cell-by-cell moments: rows of 9 and 17 cells in
+// MaskedMomentsEqualTheCellByCellMomentsOnEveryFace below.)
+TEST(VelocitySample, RowsOffTheCacheLines) {
+  for (const bool walls : {false, true}) {
+    Case c = make_case({37, 33, 31}, walls);
+    for (int z = 0; z < 31; ++z)
+      for (int y = 0; y < 33; ++y)
+        for (int x = 0; x < 37; ++x)
+          if ((y + z) % 3 == 0 || x == (y + 7 * z) % 37)
+            c.mask[x + 37 * (y + std::size_t(33) * z)] = 1;
+    for (const bool whole : {false, true}) {
+      expect_same_sample(c, 1, 2, whole);
+      expect_same_sample(c, 2, 3, whole);
+    }
+  }
+}
+
 // Few planes for the threads (fallback) and a small lattice (one thread).
 TEST(VelocitySample, FallbackPathsAgree) {
   for (const bool whole : {false, true}) {
