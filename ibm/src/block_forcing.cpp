@@ -99,7 +99,6 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
     const int* __restrict ly = lx + count;
     const int* __restrict lz = ly + count;
     const double* __restrict wv = s.wv.data();
-    double* __restrict w_all = s.w.data();
     double* __restrict w3 = s.w3.data();
     std::uint32_t* __restrict i3 = s.i3.data();
     const std::uint32_t unx = std::uint32_t(nx), unxy = std::uint32_t(nxy);
@@ -114,9 +113,6 @@ void block_stencils(const std::array<int, 3>& grid_n, const std::array<bool, 3>&
       for (int a = 0; a < 3; ++a)
         for (int k = 0; k < W; ++k)
           wa[a * W + k] = wv[(std::size_t(a) * W + std::size_t(k)) * count + l];
-      double* wl = w_all + l * 3 * W;
-      for (int k = 0; k < 3 * W; ++k)
-        wl[k] = wa[k];
       double* rw = w3 + l * (W2 + W);
       std::uint32_t* ri = i3 + l * W2;
       for (int kx = 0; kx < W; ++kx)

@@ -147,12 +147,24 @@ TEST(BlockForcing, StencilWeightsAreThoseOfAxisStencilToTheBit) {
       BlockForcingScratch s;
       const std::size_t m0 = bodies.marker_begin[b], m1 = m0 + bodies.marker_count(b);
       block_direct_forcing(n, periodic, 1.0, k, block, m, m0, m1, cfg, s);
+      // The weights the rows were built from: the vector loop's (s.wv, weight q of marker l at
+      // (axis w + q) count + l) for the markers the rows take at once, the general construction's
+      // (s.w) for the others (s.general: all of them for a kernel without vector weights).
+      const std::size_t count = m1 - m0;
+      std::vector<char> general(count, 0);
+      for (const std::uint32_t l : s.general)
+        general[l] = 1;
       for (std::size_t l = m0; l < m1; ++l)
         for (int a = 0; a < 3; ++a) {
           const AxisStencil st = make_axis_stencil(k, m.position[a][l], n[a], periodic[a]);
-          for (int q = 0; q < w; ++q)
-            ASSERT_EQ(s.w[((l - m0) * 3 + std::size_t(a)) * std::size_t(w) + std::size_t(q)], st.w[q])
-                << kernel_name(k) << " body " << b << " marker " << l << " axis " << a << " entry " << q;
+          for (int q = 0; q < w; ++q) {
+            const std::size_t j = l - m0;
+            const double got = general[j]
+                                   ? s.w[(j * 3 + std::size_t(a)) * std::size_t(w) + std::size_t(q)]
+                                   : s.wv[(std::size_t(a) * std::size_t(w) + std::size_t(q)) * count + j];
+            ASSERT_EQ(got, st.w[q]) << kernel_name(k) << " body " << b << " marker " << l << " axis " << a
+                                    << " entry " << q << (general[j] ? " (general)" : " (vector loop)");
+          }
         }
     }
   }

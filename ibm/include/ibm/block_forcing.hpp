@@ -122,7 +122,7 @@ struct BlockForcingResult {
 
 // Scratch of block_direct_forcing (one per thread; reused without allocation).
 struct BlockForcingScratch {
-  std::vector<double> w;              // 3 axes x width weights per marker
+  std::vector<double> w;              // 3 axes x width weights per marker (the general ones only)
   std::vector<int> lo;                // per axis and marker, the first node of the unbounded lattice
   std::vector<double> wv;             // per axis, weight and marker: the unbounded lattice's weights
   std::vector<double> w3;             // per marker: width^2 row weights and width x weights (or width^3)
