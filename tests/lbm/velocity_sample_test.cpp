@@ -159,7 +159,7 @@ TEST(VelocitySample, FusedEqualsStepThenMaskedMomentsWalls) {
 // Rows of 37 cells: their starts at every offset from a cache line (the chunks start on the lines
 // after a row's first, overlapping it), with walls and periodic faces (37 x 33 x 31 = 37 851 cells:
 // the fused path, against the step then the masked sampling); besides the random balls every third
-// row whole, and in every other row one x that steps through the row. (That the masked sampling
+// row whole, and in every row one cell, its x moving on from row to row. (That the masked sampling
 // covers every cell at every offset, against the cell-by-cell moments: rows of 9 and 17 cells in
 // MaskedMomentsEqualTheCellByCellMomentsOnEveryFace below.)
 TEST(VelocitySample, RowsOffTheCacheLines) {
