@@ -42,6 +42,14 @@ template CollisionParams<double> make_params<double>(const CollisionConfig&);
 
 namespace {
 
+// The address of element k of an array from q, for a prefetch: the integer sum, so that no pointer
+// outside the array is formed (a prefetch ahead may point past its end).
+template <class Real>
+inline const void* element_address(const Real* q, std::ptrdiff_t k) {
+  return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
+                                       std::uintptr_t(k) * sizeof(Real));
+}
+
 // Where one population of cell (x,y,z) comes from (read) or goes to (write) in the odd (neighbour)
 // step of the AA pattern, boundaries applied. `offset` is an index into the population array,
 // `add` the moving-wall term.
@@ -152,10 +160,6 @@ LBMIX_KERNEL_INLINE void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q],
   // population streams (with intent to write: a step writes back the lines it reads, slot i of
   // the cells it reads slot opposite(i) of) and the force streams.
   constexpr std::ptrdiff_t line = 64 / std::ptrdiff_t(sizeof(Real));
-  auto ahead = [](const Real* q, std::ptrdiff_t k) {
-    return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
-                                         std::uintptr_t(k) * sizeof(Real)); // no pointer past the array
-  };
   const bool fetch = prefetch > 0 && x1 - x0 > line; // not for the single face cells of a row
   if (rest) {
     constexpr std::ptrdiff_t lanes = detail::RowLanes<Real>::width;
@@ -170,11 +174,11 @@ LBMIX_KERNEL_INLINE void collide_segment(Real* f, const std::ptrdiff_t (&so)[Q],
     if (fetch)
       for (std::ptrdiff_t k = xc + prefetch; k < xe + prefetch; k += line) {
         for (int i = 0; i < Q; ++i)
-          __builtin_prefetch(ahead(f, so[i] + k), 1);
+          __builtin_prefetch(element_address(f, so[i] + k), 1);
         if constexpr (Force) {
-          __builtin_prefetch(ahead(fx, k), 0);
-          __builtin_prefetch(ahead(fy, k), 0);
-          __builtin_prefetch(ahead(fz, k), 0);
+          __builtin_prefetch(element_address(fx, k), 0);
+          __builtin_prefetch(element_address(fy, k), 0);
+          __builtin_prefetch(element_address(fz, k), 0);
         }
       }
     if (shift)
@@ -878,7 +882,10 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     }
   };
   const std::size_t row = index(0, y, z);
-  const bool interior_row = even || (y > 0 && z > 0 && y + 1 < ny && z + 1 < nz);
+  // A row whose cells all take the interior slots: every row at even time, else one off the y and z
+  // faces (this row's, and the next row's for the prefetch below).
+  auto interior = [&](int yy) { return even || (yy > 0 && z > 0 && yy + 1 < ny && z + 1 < nz); };
+  const bool interior_row = interior(y);
   const CellLinks* links = links_.empty() ? nullptr : &links_[row_links(y, z)];
   // Cell x of the row through its class's links (odd time: an x face or a face row), or through
   // populations() on a lattice too thin for the link table.
@@ -907,7 +914,7 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
     // sampling reads them.
     const std::ptrdiff_t* next_off = nullptr;
     if (y + 1 < ny) {
-      if (even || (y + 2 < ny && z > 0 && z + 1 < nz))
+      if (interior(y + 1))
         next_off = slot;
       else if (links)
         next_off = (&links_[row_links(y + 1, z)])[1].read;
@@ -918,19 +925,15 @@ void Lattice<Real>::sample_row(int y, int z, bool even, const std::uint8_t* mask
       std::memcpy(&mn, mask + next + c0, 8);
       if (!(mn & any))
         return;
-      auto at = [&](const Real* q, std::ptrdiff_t k) { // no pointer formed outside the array
-        return reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(q) +
-                                             std::uintptr_t(k) * sizeof(Real));
-      };
       const std::ptrdiff_t idx = std::ptrdiff_t(next + c0);
       for (int i = 0; i < Q; ++i) {
-        __builtin_prefetch(at(fd, idx + next_off[i]), 0);
-        __builtin_prefetch(at(fd, idx + next_off[i] + 7), 0);
+        __builtin_prefetch(element_address(fd, idx + next_off[i]), 0);
+        __builtin_prefetch(element_address(fd, idx + next_off[i] + 7), 0);
       }
       if (force && !const_force)
         for (int a = 0; a < 3; ++a) {
-          __builtin_prefetch(at(force_[a].data(), idx), 0);
-          __builtin_prefetch(at(force_[a].data(), idx + 7), 0);
+          __builtin_prefetch(element_address(force_[a].data(), idx), 0);
+          __builtin_prefetch(element_address(force_[a].data(), idx + 7), 0);
         }
     };
     // The chunks start on the cache lines of the cell arrays where the row allows (speed only): a

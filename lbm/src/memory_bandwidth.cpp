@@ -34,7 +34,7 @@ double best_seconds(int repeats, Fn&& fn) {
 // lattice's are (Lattice::population_stride), over `bytes_total` in all. Returns the best of
 // `repeats`, in GB/s (16 B an element).
 double measure_update19(std::size_t bytes_total, int repeats) {
-  constexpr int q_count = 19;
+  constexpr int q_count = d3q19::Q; // the lattice's direction arrays
   const std::ptrdiff_t m = std::ptrdiff_t(bytes_total / (q_count * sizeof(double))) / 8 * 8;
   if (m == 0)
     return 0.0; // too small for one chunk of each array
