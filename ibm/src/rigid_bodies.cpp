@@ -62,13 +62,13 @@ void RigidBodies::set_state(std::size_t b, const Vec3& c, const Mat3& r, const V
 }
 
 namespace {
-void pose_body(const RigidBodies& bodies, MarkerSet& m, std::size_t b) {
+void pose_body(const RigidBodies& bodies, MarkerSet& m, std::size_t b, std::size_t first) {
   const MarkerTemplate& t = bodies.templates[bodies.template_id[b]];
   const Mat3& R = bodies.rotation[b];
   const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
   const double vx = bodies.velocity[0][b], vy = bodies.velocity[1][b], vz = bodies.velocity[2][b];
   const double wx = bodies.omega[0][b], wy = bodies.omega[1][b], wz = bodies.omega[2][b];
-  const std::size_t first = bodies.marker_begin[b], count = t.size();
+  const std::size_t count = t.size();
   // The arrays as restrict pointers: the loop then runs as vectors of markers (the compiler had
   // to assume that the 11 output arrays might overlap the template's and kept it scalar).
   const double* __restrict tx = t.position[0].data();
@@ -112,14 +112,46 @@ void pose_markers(const RigidBodies& bodies, MarkerSet& m) {
   const auto nb = static_cast<std::ptrdiff_t>(bodies.size());
 #pragma omp parallel for schedule(dynamic, 16) if (std::ptrdiff_t(m.size()) > parallel_min_markers)
   for (std::ptrdiff_t b = 0; b < nb; ++b)
-    pose_body(bodies, m, std::size_t(b));
+    pose_body(bodies, m, std::size_t(b), bodies.marker_begin[std::size_t(b)]);
 }
 
 void pose_markers(const RigidBodies& bodies, MarkerSet& m, std::size_t first, std::size_t last) {
   if (m.size() != bodies.marker_count())
     throw std::invalid_argument("ibm::pose_markers: marker set not sized for these bodies");
   for (std::size_t b = first; b < last; ++b)
-    pose_body(bodies, m, b);
+    pose_body(bodies, m, b, bodies.marker_begin[b]);
+}
+
+void pose_body_into(const RigidBodies& bodies, std::size_t b, MarkerSet& out) {
+  const std::size_t count = bodies.marker_count(b);
+  if (out.size() != count)
+    out.resize(count);
+  pose_body(bodies, out, b, 0);
+}
+
+void body_load(const RigidBodies& bodies, std::size_t b, const MarkerSet& m, std::size_t first,
+               double spacing, BodyLoads& out) {
+  const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
+  const std::size_t last = first + bodies.marker_count(b);
+  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+  for (std::size_t l = first; l < last; ++l) { // serial, in marker order: deterministic
+    const double dv = m.area[l] * spacing;     // ΔV_l = A_l h
+    const double gx = m.force[0][l] * dv, gy = m.force[1][l] * dv, gz = m.force[2][l] * dv;
+    const double rx = m.position[0][l] - cx, ry = m.position[1][l] - cy, rz = m.position[2][l] - cz;
+    fx += gx;
+    fy += gy;
+    fz += gz;
+    tx += ry * gz - rz * gy;
+    ty += rz * gx - rx * gz;
+    tz += rx * gy - ry * gx;
+  }
+  // Action equals minus reaction: the markers push the fluid with Σ F ΔV.
+  out.force[0][b] = -fx;
+  out.force[1][b] = -fy;
+  out.force[2][b] = -fz;
+  out.torque[0][b] = -tx;
+  out.torque[1][b] = -ty;
+  out.torque[2][b] = -tz;
 }
 
 void body_loads(const RigidBodies& bodies, const MarkerSet& m, double spacing, BodyLoads& out) {
@@ -128,31 +160,21 @@ void body_loads(const RigidBodies& bodies, const MarkerSet& m, double spacing, B
     out.force[d].assign(n, 0.0);
     out.torque[d].assign(n, 0.0);
   }
-  const auto nb = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(dynamic, 16) if (std::ptrdiff_t(m.size()) > parallel_min_markers)
-  for (std::ptrdiff_t b = 0; b < nb; ++b) {
-    const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
-    const std::size_t first = bodies.marker_begin[b], last = first + bodies.marker_count(b);
-    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-    for (std::size_t l = first; l < last; ++l) { // serial, in marker order: deterministic
-      const double dv = m.area[l] * spacing;     // ΔV_l = A_l h
-      const double gx = m.force[0][l] * dv, gy = m.force[1][l] * dv, gz = m.force[2][l] * dv;
-      const double rx = m.position[0][l] - cx, ry = m.position[1][l] - cy, rz = m.position[2][l] - cz;
-      fx += gx;
-      fy += gy;
-      fz += gz;
-      tx += ry * gz - rz * gy;
-      ty += rz * gx - rx * gz;
-      tz += rx * gy - ry * gx;
-    }
-    // Action equals minus reaction: the markers push the fluid with Σ F ΔV.
-    out.force[0][b] = -fx;
-    out.force[1][b] = -fy;
-    out.force[2][b] = -fz;
-    out.torque[0][b] = -tx;
-    out.torque[1][b] = -ty;
-    out.torque[2][b] = -tz;
-  }
+  body_loads(bodies, m, spacing, out, 0, n);
+}
+
+void body_loads(const RigidBodies& bodies, const MarkerSet& m, double spacing, BodyLoads& out,
+                std::size_t first, std::size_t last) {
+  const std::size_t n = bodies.size();
+  if (last > n || first > last || out.force[0].size() != n)
+    throw std::invalid_argument("ibm::body_loads: bodies out of range or loads not sized for these bodies");
+  const auto b0 = static_cast<std::ptrdiff_t>(first), b1 = static_cast<std::ptrdiff_t>(last);
+  const std::size_t markers = last > first ? bodies.marker_begin[last - 1] + bodies.marker_count(last - 1) -
+                                                 bodies.marker_begin[first]
+                                           : 0;
+#pragma omp parallel for schedule(dynamic, 16) if (std::ptrdiff_t(markers) > parallel_min_markers)
+  for (std::ptrdiff_t b = b0; b < b1; ++b)
+    body_load(bodies, std::size_t(b), m, bodies.marker_begin[std::size_t(b)], spacing, out);
 }
 
 } // namespace lbmix::ibm

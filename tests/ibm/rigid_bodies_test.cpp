@@ -132,5 +132,63 @@ TEST(RigidBodies, LoadsAreMinusTheMarkerForceAndTorque) {
   EXPECT_DOUBLE_EQ(loads.torque[2][0], -4.0 * h);
 }
 
+TEST(RigidBodies, OneBodyPosedIntoItsOwnSetAndItsLoadAreTheWholeSetsToTheBit) {
+  // The coupled step poses each sphere into a scratch set and takes its load there: the same values
+  // as posing every body and summing their loads over the whole set (the same arithmetic, in the
+  // same order).
+  RigidBodies bodies;
+  const auto small = bodies.add_template(sphere_markers(2.5, 0.8));
+  const auto large = bodies.add_template(sphere_markers(4.0, 0.7));
+  for (int b = 0; b < 5; ++b)
+    bodies.add_body(b % 2 ? large : small, {5.0 + 1.3 * b, 6.0 - b, 7.0 + 0.5 * b}, {0.01 * b, -0.002, 0.003},
+                    {0.001, -0.002 * b, 0.0005}, rotation_about_axis({0.0, 0.6, 0.8}, 0.3 * b + 0.1));
+  MarkerSet whole;
+  pose_markers(bodies, whole);
+  // Forces that differ per marker and per axis (any values: only the sums are compared).
+  for (std::size_t l = 0; l < whole.size(); ++l)
+    for (int d = 0; d < 3; ++d)
+      whole.force[d][l] = std::sin(0.37 * double(l) + 1.1 * d) * (1.0 + 0.01 * double(l % 7));
+  BodyLoads all;
+  body_loads(bodies, whole, 0.9, all);
+  BodyLoads one;
+  for (int d = 0; d < 3; ++d) {
+    one.force[d].assign(bodies.size(), -7.0);
+    one.torque[d].assign(bodies.size(), -7.0);
+  }
+  MarkerSet own;
+  own.resize(3); // resized to each body's count
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    pose_body_into(bodies, b, own);
+    ASSERT_EQ(own.size(), bodies.marker_count(b));
+    const std::size_t m0 = bodies.marker_begin[b];
+    for (std::size_t k = 0; k < own.size(); ++k) {
+      for (int d = 0; d < 3; ++d) {
+        EXPECT_EQ(own.position[d][k], whole.position[d][m0 + k]) << b << " " << k;
+        EXPECT_EQ(own.u_target[d][k], whole.u_target[d][m0 + k]) << b << " " << k;
+        own.force[d][k] = whole.force[d][m0 + k];
+      }
+      EXPECT_EQ(own.area[k], whole.area[m0 + k]);
+      EXPECT_EQ(own.body[k], whole.body[m0 + k]);
+    }
+    if (b == 2)
+      continue; // left for the range below
+    body_load(bodies, b, own, 0, 0.9, one);
+  }
+  // The range version fills body 2 alone and leaves the others as they are.
+  BodyLoads before = one;
+  body_loads(bodies, whole, 0.9, one, 2, 3);
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(one.force[d][b], all.force[d][b]) << b;
+      EXPECT_EQ(one.torque[d][b], all.torque[d][b]) << b;
+      if (b != 2) {
+        EXPECT_EQ(one.force[d][b], before.force[d][b]) << b;
+      }
+    }
+  EXPECT_THROW(body_loads(bodies, whole, 0.9, one, 4, 6), std::invalid_argument); // past the bodies
+  BodyLoads unsized;
+  EXPECT_THROW(body_loads(bodies, whole, 0.9, unsized, 0, 1), std::invalid_argument);
+}
+
 } // namespace
 } // namespace lbmix::ibm

@@ -465,6 +465,12 @@ public:
     // (sphere_dependencies): the threads take the cells one by one in that order, and the result is
     // the same for any thread count.
     if (spheres > 0) {
+      // Each sphere's load is taken right after its sweeps, from its markers in cache; the body loads
+      // stage adds the other bodies'.
+      for (int d = 0; d < 3; ++d) {
+        s.loads.force[std::size_t(d)].assign(s.body_count(), 0.0);
+        s.loads.torque[std::size_t(d)].assign(s.body_count(), 0.0);
+      }
       colour_cells(s);
       sphere_dependencies(s);
       // The spheres whose support box meets the other bodies' box wait for their forcing.
@@ -500,12 +506,12 @@ public:
           const std::size_t n_runs = s.supports.run_begin[i + 1] - s.supports.run_begin[i];
           w.block.gather(g, runs, n_runs);
           const auto t1 = clock::now();
-          const std::size_t b = s.sphere_body[i], m0 = s.bodies.marker_begin[b];
-          ibm::pose_markers(s.bodies, s.markers, b, b + 1);
+          const std::size_t b = s.sphere_body[i];
+          ibm::pose_body_into(s.bodies, b, w.markers);
           const auto t2 = clock::now();
-          const auto r =
-              ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, w.block, s.markers, m0,
-                                        m0 + s.bodies.marker_count(b), fc, w.scratch);
+          const auto r = ibm::block_direct_forcing(lat.size(), g.periodic, 1.0, s.config.kernel, w.block,
+                                                   w.markers, 0, w.markers.size(), fc, w.scratch);
+          ibm::body_load(s.bodies, b, w.markers, 0, 1.0, s.loads);
           const auto t3 = clock::now();
           w.block.scatter(g, runs, n_runs);
           w.parts.sphere_gather += seconds(t0, t1);
@@ -542,6 +548,7 @@ public:
       }
       for (const auto& w : work_)
         rep.ib_parts += w.parts;
+      s.sphere_loads_step = s.step;
     }
     // The other bodies' error first, then the spheres' in sphere order: a fixed order of sums,
     // independent of the threads.
@@ -779,6 +786,7 @@ private:
   struct Work {
     ibm::GridBlock block;
     ibm::BlockForcingScratch scratch;
+    ibm::MarkerSet markers;    // the sphere being forced: its markers, posed here (stay in cache)
     StepReport::IbParts parts; // this thread's share of the step's (diagnostics)
   };
   ibm::SpreadPlan plan_;
@@ -798,7 +806,7 @@ private:
   StageInfo info_{"ib_forcing", "ibm",
                   "u* in the coming supports, body poses and velocities, last step's supports",
                   "force density (body force + IB force in the supports), velocity in the supports, the "
-                  "spheres' markers (posed), marker forces, supports"};
+                  "other bodies' marker forces, the spheres' force and torque, supports"};
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -809,7 +817,16 @@ public:
   void run(SystemState& s, StepReport&) override {
     if (s.body_count() == 0)
       return;
-    ibm::body_loads(s.bodies, s.markers, 1.0, s.loads);
+    // The spheres' loads were taken by this step's forcing (from their markers, which only it holds);
+    // the other bodies' from the marker set.
+    const std::size_t spheres = s.spheres.size();
+    if (spheres > 0 && s.sphere_loads_step != s.step)
+      throw std::logic_error("body_loads: the spheres' loads need this step's IB forcing (a stage list with "
+                             "the ib_forcing stage before body_loads)");
+    if (spheres == 0)
+      ibm::body_loads(s.bodies, s.markers, 1.0, s.loads);
+    else
+      ibm::body_loads(s.bodies, s.markers, 1.0, s.loads, spheres, s.body_count());
     if (s.config.integrator == ParticleIntegrator::InternalMomentum)
       measure_internal_momentum(s);
     for (std::size_t i = 0; i < s.spheres.size(); ++i) {
@@ -963,7 +980,9 @@ private:
     }
   }
 
-  StageInfo info_{"body_loads", "ibm", "marker forces and positions, velocity in the supports, body poses",
+  StageInfo info_{"body_loads", "ibm",
+                  "the spheres' loads, the other bodies' marker forces and positions, velocity in the "
+                  "supports, body poses",
                   "force and torque per body and per sphere, internal-fluid momentum P, L of the spheres"};
 };
 

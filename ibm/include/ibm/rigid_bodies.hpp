@@ -65,6 +65,10 @@ void pose_markers(const RigidBodies& bodies, MarkerSet& m);
 // The same for the markers of bodies [first, last) only, serially (for a caller that poses each
 // body where it uses it). Pre: m.size() == bodies.marker_count().
 void pose_markers(const RigidBodies& bodies, MarkerSet& m, std::size_t first, std::size_t last);
+// Body b's markers alone, posed into `out` (resized to the body's marker count; marker k of the
+// body at index k): the same values pose_markers writes at marker_begin[b] + k. For a caller that
+// forces one body at a time on a scratch set that stays in cache (the coupled step's spheres).
+void pose_body_into(const RigidBodies& bodies, std::size_t b, MarkerSet& out);
 
 // Hydrodynamic force and torque on each body (about its centre): the reaction of the marker forces,
 // F_b = -Σ_l F_l ΔV_l and T_b = -Σ_l (X_l - c_b) × F_l ΔV_l over the body's markers, ΔV_l = A_l h
@@ -76,5 +80,14 @@ struct BodyLoads {
   std::array<std::vector<double>, 3> torque;
 };
 void body_loads(const RigidBodies& bodies, const MarkerSet& m, double spacing, BodyLoads& out);
+// The loads of bodies [first, last) only, into `out` already sized for all the bodies (the others'
+// entries are left as they are).
+void body_loads(const RigidBodies& bodies, const MarkerSet& m, double spacing, BodyLoads& out,
+                std::size_t first, std::size_t last);
+// The load of body b alone, from its markers at [first, first + marker_count(b)) of `m` (its place
+// in the full marker set, or 0 in a set that pose_body_into filled), into out's entry b: the same
+// sums, in the same order, as body_loads.
+void body_load(const RigidBodies& bodies, std::size_t b, const MarkerSet& m, std::size_t first,
+               double spacing, BodyLoads& out);
 
 } // namespace lbmix::ibm

@@ -19,8 +19,10 @@
 //                      runs the second with the body force alone).
 //   2. ib_forcing      reads: u* in the coming supports, body poses and velocities, last step's
 //                      supports; writes: force density (body force + IB force in the supports),
-//                      velocity in the supports, the spheres' markers (posed, each right before its
-//                      forcing), marker forces, supports, no-slip error
+//                      velocity in the supports, the other bodies' marker forces, the spheres' force
+//                      and torque (each sphere's markers posed right before its forcing into its
+//                      thread's scratch set, where the sweeps and its load read them from cache:
+//                      SystemState::markers keeps the spheres' set-up poses), supports, no-slip error
 //                      The planned supports become the current ones (without the fluid stage before
 //                      it, it plans, resets the last supports' force and samples u* itself: the same
 //                      values); the markers of every body are driven to the rigid surface velocity by
@@ -33,10 +35,12 @@
 //                      Driving u* rather than the collision's own velocity (half the force, response
 //                      1/(2 rho)) avoids a neutral period-two mode in which the IB force alternates
 //                      in sign (seen as a growing oscillation of free spheres).
-//   3. body_loads      reads: marker forces and positions, velocity in the supports, body poses;
-//                      writes: per-body force and torque, per-sphere IB force and torque, the
-//                      internal-fluid momentum P, L of every sphere (and P, L of the last step)
-//                      F_b = -sum F_l dV_l, T_b = -sum (X_l - c) x F_l dV_l (ibm::body_loads);
+//   3. body_loads      reads: the spheres' loads (from ib_forcing), the other bodies' marker forces
+//                      and positions, velocity in the supports, body poses; writes: the other
+//                      bodies' force and torque, per-sphere IB force and torque, the internal-fluid
+//                      momentum P, L of every sphere (and P, L of the last step)
+//                      F_b = -sum F_l dV_l, T_b = -sum (X_l - c) x F_l dV_l (ibm::body_loads; for a
+//                      sphere ibm::body_load in ib_forcing, the same sums);
 //                      P = rho_f sum phi u over the support box, phi = clamp(a + 1/2 - |x - c|, 0, 1).
 //   4. particles       reads: sphere state, IB loads, P and L, gravity; writes: sphere velocities and
 //                      positions, U^{n-1}, W^{n-1}, lubrication force, contact states

@@ -205,8 +205,12 @@ struct SystemState {
   // IB bodies (spheres first, in sphere order, then the others), their markers and loads.
   ibm::RigidBodies bodies;
   std::vector<IbBodyInfo> body_info;
+  // The markers of every body, posed at the set-up and at a restore; each step the forcing poses and
+  // forces the non-sphere bodies' here, and each sphere's on its thread's own scratch set (which
+  // stays in cache), so the spheres' entries keep their set-up values.
   ibm::MarkerSet markers;
   ibm::BodyLoads loads;
+  long long sphere_loads_step = -1; // the step whose IB forcing took the spheres' loads into `loads`
   IbSupports supports;
   std::vector<ContactBody> contacts;
 
