@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <omp.h>
 #include <stdexcept>
 #include <string>
 
@@ -10,6 +11,8 @@ namespace lbmix::particles {
 namespace {
 // A cell count above this many per sphere only costs memory and empty-cell visits.
 constexpr double kMaxCellsPerSphere = 4.0;
+// Fewer spheres than this search on one thread (a parallel region costs more than their pairs).
+constexpr std::size_t kParallelMinSpheres = 512;
 
 int cell_index(double x, double lo, double width, int n) {
   const int c = static_cast<int>(std::floor((x - lo) / width));
@@ -72,49 +75,74 @@ void NeighbourSearch::build(std::span<const Eigen::Vector3d> x, std::span<const 
   }
 
   // Full shell around each sphere, keeping i < j: deterministic order (by i, then cell offset).
+  // The pairs of spheres [i0, i1) into `out`, in that order.
   const Eigen::Vector3d L = box.lengths();
-  for (std::size_t i = 0; i < n; ++i) {
-    const int c = static_cast<int>(cell_of_[i]);
-    const int ci[3] = {c % n_cells_[0], (c / n_cells_[0]) % n_cells_[1], c / (n_cells_[0] * n_cells_[1])};
-    for (int oz = -1; oz <= 1; ++oz) {
-      for (int oy = -1; oy <= 1; ++oy) {
-        for (int ox = -1; ox <= 1; ++ox) {
-          const int o[3] = {ox, oy, oz};
-          int cc[3];
-          std::array<std::int8_t, 3> image{0, 0, 0};
-          bool skip = false;
-          for (int k = 0; k < 3 && !skip; ++k) {
-            cc[k] = ci[k] + o[k];
-            if (cc[k] < 0 || cc[k] >= n_cells_[k]) {
-              if (!box.periodic[k]) {
-                skip = true;
-              } else if (cc[k] < 0) {
-                cc[k] += n_cells_[k];
-                image[k] = -1;
-              } else {
-                cc[k] -= n_cells_[k];
-                image[k] = 1;
+  auto pairs_from = [&](std::size_t i0, std::size_t i1, std::vector<NeighbourPair>& out) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      const int c = static_cast<int>(cell_of_[i]);
+      const int ci[3] = {c % n_cells_[0], (c / n_cells_[0]) % n_cells_[1], c / (n_cells_[0] * n_cells_[1])};
+      for (int oz = -1; oz <= 1; ++oz) {
+        for (int oy = -1; oy <= 1; ++oy) {
+          for (int ox = -1; ox <= 1; ++ox) {
+            const int o[3] = {ox, oy, oz};
+            int cc[3];
+            std::array<std::int8_t, 3> image{0, 0, 0};
+            bool skip = false;
+            for (int k = 0; k < 3 && !skip; ++k) {
+              cc[k] = ci[k] + o[k];
+              if (cc[k] < 0 || cc[k] >= n_cells_[k]) {
+                if (!box.periodic[k]) {
+                  skip = true;
+                } else if (cc[k] < 0) {
+                  cc[k] += n_cells_[k];
+                  image[k] = -1;
+                } else {
+                  cc[k] -= n_cells_[k];
+                  image[k] = 1;
+                }
               }
             }
-          }
-          if (skip)
-            continue;
-          const Eigen::Vector3d shift(image[0] * L[0], image[1] * L[1], image[2] * L[2]);
-          const std::size_t nc =
-              static_cast<std::size_t>(cc[0] + n_cells_[0] * (cc[1] + n_cells_[1] * cc[2]));
-          for (std::uint32_t q = cell_start_[nc]; q < cell_start_[nc + 1]; ++q) {
-            const std::uint32_t j = sorted_[q];
-            if (j <= i)
+            if (skip)
               continue;
-            const double reach_ij = radius[i] + radius[j] + gap_cutoff;
-            if (reach_ij <= 0.0)
-              continue;
-            if ((x[j] + shift - x[i]).squaredNorm() < reach_ij * reach_ij)
-              pairs_.push_back({static_cast<std::uint32_t>(i), j, image});
+            const Eigen::Vector3d shift(image[0] * L[0], image[1] * L[1], image[2] * L[2]);
+            const std::size_t nc =
+                static_cast<std::size_t>(cc[0] + n_cells_[0] * (cc[1] + n_cells_[1] * cc[2]));
+            for (std::uint32_t q = cell_start_[nc]; q < cell_start_[nc + 1]; ++q) {
+              const std::uint32_t j = sorted_[q];
+              if (j <= i)
+                continue;
+              const double reach_ij = radius[i] + radius[j] + gap_cutoff;
+              if (reach_ij <= 0.0)
+                continue;
+              if ((x[j] + shift - x[i]).squaredNorm() < reach_ij * reach_ij)
+                out.push_back({static_cast<std::uint32_t>(i), j, image});
+            }
           }
         }
       }
     }
+  };
+  // Many spheres: each thread its contiguous range of i into its own list, the lists joined in
+  // range order, which is the serial order (the same pairs in the same order for any thread
+  // count). The base tank's 3600 spheres took 6 ms a step on one thread, the other one idle.
+  const int threads = omp_in_parallel() ? 1 : omp_get_max_threads();
+  if (n < kParallelMinSpheres || threads < 2) {
+    pairs_from(0, n, pairs_);
+  } else {
+    if (thread_pairs_.size() < std::size_t(threads))
+      thread_pairs_.resize(std::size_t(threads));
+    int team = 1;
+#pragma omp parallel num_threads(threads)
+    {
+      const std::size_t t = std::size_t(omp_get_thread_num()), T = std::size_t(omp_get_num_threads());
+#pragma omp single
+      team = int(T);
+      auto& out = thread_pairs_[t];
+      out.clear();
+      pairs_from(n * t / T, n * (t + 1) / T, out);
+    }
+    for (int t = 0; t < team; ++t)
+      pairs_.insert(pairs_.end(), thread_pairs_[std::size_t(t)].begin(), thread_pairs_[std::size_t(t)].end());
   }
 
   // Pair ids per sphere (CSR), both roles.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <omp.h>
 #include <tuple>
 
 namespace lp = lbmix::particles;
@@ -74,4 +75,37 @@ TEST(NeighbourSearch, RejectsPeriodicBoxShorterThanTheReach) {
   lp::NeighbourSearch ns;
   EXPECT_THROW(ns.build(x, a, lp::Box::periodic_box(Vector3d::Zero(), Vector3d::Constant(2.0)), 0.1),
                std::invalid_argument);
+}
+
+TEST(NeighbourSearch, TheSamePairsInTheSameOrderForAnyThreadCount) {
+  // Many spheres search in parallel, each thread a range of i: the joined list must be the serial
+  // one, pair by pair (the lubrication sweep runs in pair order).
+  const lp::Box box{Vector3d(-0.5, -0.5, -0.5), Vector3d(29.5, 24.5, 19.5), {true, false, false}};
+  lp::Random rng(7);
+  const std::size_t n = 3000;
+  std::vector<Vector3d> x(n);
+  std::vector<double> a(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    a[i] = rng.uniform(0.3, 0.9);
+    for (int k = 0; k < 3; ++k)
+      x[i][k] = rng.uniform(box.lo[k], box.hi[k]);
+  }
+  const int before = omp_get_max_threads();
+  std::vector<std::vector<lp::NeighbourPair>> lists;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    lp::NeighbourSearch ns;
+    ns.build(x, a, box, 0.4);
+    lists.emplace_back(ns.pairs().begin(), ns.pairs().end());
+  }
+  omp_set_num_threads(before);
+  ASSERT_GT(lists[0].size(), 3000u);
+  for (std::size_t t = 1; t < lists.size(); ++t) {
+    ASSERT_EQ(lists[t].size(), lists[0].size()) << t + 1 << " threads";
+    for (std::size_t k = 0; k < lists[0].size(); ++k)
+      ASSERT_EQ(key(lists[t][k]), key(lists[0][k])) << t + 1 << " threads, pair " << k;
+  }
+  // The serial order: by i, and every i's pairs together.
+  for (std::size_t k = 1; k < lists[0].size(); ++k)
+    ASSERT_LE(lists[0][k - 1].i, lists[0][k].i) << k;
 }
