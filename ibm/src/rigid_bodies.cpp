@@ -133,6 +133,8 @@ void body_load(const RigidBodies& bodies, std::size_t b, const MarkerSet& m, std
                double spacing, BodyLoads& out) {
   const double cx = bodies.centre[0][b], cy = bodies.centre[1][b], cz = bodies.centre[2][b];
   const std::size_t last = first + bodies.marker_count(b);
+  if (last > m.size())
+    throw std::invalid_argument("ibm::body_load: the body's markers lie outside the marker set");
   double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
   for (std::size_t l = first; l < last; ++l) { // serial, in marker order: deterministic
     const double dv = m.area[l] * spacing;     // ΔV_l = A_l h

@@ -21,6 +21,7 @@
 #include <numbers>
 #include <omp.h>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -285,6 +286,30 @@ public:
 private:
   StageInfo info_{"body_force_only", "fluid", "", "force density"};
 };
+
+TEST(BodyLoads, TheSpheresLoadsNeedThisStepsForcing) {
+  // The forcing takes each sphere's load from its markers while they are in cache (the marker set
+  // keeps the spheres' set-up poses only): a stage list with body loads but no forcing before them
+  // is refused, naming what it lacks, instead of handing the particles stale loads.
+  auto st = overlapping_spheres_and_paddle();
+  TimeStep step;
+  step.add(make_fluid_stage());
+  step.add(make_body_loads_stage());
+  try {
+    step.advance(st);
+    ADD_FAILURE() << "body loads without the forcing ran";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("ib_forcing stage before body_loads"), std::string::npos)
+        << e.what();
+  }
+  // With the forcing before them, the loads are the sums over the markers as posed and forced
+  // (the paddle's from the marker set, the spheres' from their scratch sets): nonzero.
+  auto ok = overlapping_spheres_and_paddle();
+  TimeStep full = make_coupled_step(ok);
+  full.advance(ok);
+  for (std::size_t i = 0; i < ok.spheres.size(); ++i)
+    EXPECT_GT(ok.ib_force[i].norm(), 0.0) << "sphere " << i;
+}
 
 TEST(IbForcing, ASecondFluidStageBeforeTheForcingRunsWithTheBodyForceAlone) {
   // A forcing's force acts in the one fluid step after it: with two fluid stages before the forcing,

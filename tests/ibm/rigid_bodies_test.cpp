@@ -188,6 +188,9 @@ TEST(RigidBodies, OneBodyPosedIntoItsOwnSetAndItsLoadAreTheWholeSetsToTheBit) {
   EXPECT_THROW(body_loads(bodies, whole, 0.9, one, 4, 6), std::invalid_argument); // past the bodies
   BodyLoads unsized;
   EXPECT_THROW(body_loads(bodies, whole, 0.9, unsized, 0, 1), std::invalid_argument);
+  MarkerSet three;
+  three.resize(3); // fewer than a body's markers
+  EXPECT_THROW(body_load(bodies, 1, three, 0, 0.9, one), std::invalid_argument);
 }
 
 } // namespace
