@@ -257,9 +257,9 @@ void plan_supports(SystemState& s) {
                 [&](const ibm::BlockRun& r) { or_run(mask + r.cell, r.count, kSupportBit); });
   });
   // Other bodies (the impeller): the stencil cells of their markers, posed here (the spheres'
-  // markers are posed by the forcing, each right before its own forcing, where they are then read
-  // from cache), with the stencils the transfer itself uses (so that no cell the forcing reads or
-  // writes is left unmarked).
+  // markers are posed by the forcing, each right before its own forcing into its thread's scratch
+  // set, where they are then read from cache), with the stencils the transfer itself uses (so that no cell
+  // the forcing reads or writes is left unmarked).
   next.body_cells.clear();
   next.body_box = {0, -1, 0, -1, 0, -1};
   const std::size_t first_other = s.spheres.size();

@@ -278,7 +278,9 @@ SystemState make_state(const SuspensionConfig& cfg_in, const std::vector<SphereI
   s.prev_internal_p = s.internal_p;
   s.prev_internal_l = s.internal_l;
   update_body_poses(s, 0);
-  ibm::pose_markers(s.bodies, s.markers); // (the forcing poses them each step; observers see them at step 0)
+  // Every body's markers at their set-up poses (observers see them at step 0); each step the forcing
+  // poses the other bodies' here again and each sphere's into its thread's scratch set.
+  ibm::pose_markers(s.bodies, s.markers);
   return s;
 }
 
