@@ -99,11 +99,12 @@ std::vector<std::vector<std::size_t>> disjoint_groups(const RigidBodies& bodies,
 // dense block, the sweeps on the block, the block scattered back; the spheres of a group in
 // parallel, each thread with its own block and scratch; and the pass's wall time.
 struct BlockPass {
-  double pose = 0, gather = 0, forcing = 0, scatter = 0, wall = 0;
+  double pose = 0, gather = 0, forcing = 0, load = 0, scatter = 0, wall = 0;
 };
 struct BlockWork {
   GridBlock block;
   BlockForcingScratch scratch;
+  MarkerSet markers; // the sphere being forced, posed here (as the coupled step does)
 };
 
 // Each sphere's support box and runs, found once (the coupled step finds them while it plans the
@@ -132,15 +133,15 @@ std::vector<Support> sphere_supports(const std::array<int, 3>& n, const std::arr
 }
 
 template <class Real>
-BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, MarkerSet& m, Kernel kernel,
+BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, Kernel kernel,
                      const std::vector<Support>& supports,
                      const std::vector<std::vector<std::size_t>>& groups, const ForcingConfig& fc,
-                     std::vector<BlockWork>& work) {
+                     std::vector<BlockWork>& work, BodyLoads& loads) {
   using clock = std::chrono::steady_clock;
   auto since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
-  double pose = 0, gather = 0, forcing = 0, scatter = 0;
+  double pose = 0, gather = 0, forcing = 0, load = 0, scatter = 0;
   const auto start = clock::now();
-#pragma omp parallel reduction(+ : pose, gather, forcing, scatter)
+#pragma omp parallel reduction(+ : pose, gather, forcing, load, scatter)
   {
     BlockWork& w = work[std::size_t(omp_get_thread_num())];
     for (const auto& group : groups) {
@@ -149,24 +150,27 @@ BlockPass block_pass(const GridView<Real>& g, const RigidBodies& bodies, MarkerS
       for (std::ptrdiff_t q = 0; q < count; ++q) {
         const std::size_t b = group[std::size_t(q)];
         const Support& sp = supports[b];
-        const std::size_t m0 = bodies.marker_begin[b], m1 = m0 + bodies.marker_count(b);
         auto t = clock::now();
-        pose_markers(bodies, m, b, b + 1);
+        pose_body_into(bodies, b, w.markers);
         pose += since(t);
         t = clock::now();
         w.block.reshape(sp.box);
         w.block.gather(g, sp.runs.data(), sp.runs.size());
         gather += since(t);
         t = clock::now();
-        block_direct_forcing(g.n, g.periodic, g.spacing, kernel, w.block, m, m0, m1, fc, w.scratch);
+        block_direct_forcing(g.n, g.periodic, g.spacing, kernel, w.block, w.markers, 0, w.markers.size(), fc,
+                             w.scratch);
         forcing += since(t);
+        t = clock::now();
+        body_load(bodies, b, w.markers, 0, g.spacing, loads); // from the markers in cache
+        load += since(t);
         t = clock::now();
         w.block.scatter(g, sp.runs.data(), sp.runs.size());
         scatter += since(t);
       }
     }
   }
-  return {pose, gather, forcing, scatter, since(start)};
+  return {pose, gather, forcing, load, scatter, since(start)};
 }
 
 template <class Real>
@@ -208,16 +212,18 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
     for (const BlockRun& r : sp.runs)
       support_nodes += r.count;
   std::vector<BlockWork> work(static_cast<std::size_t>(omp_get_max_threads()));
+  BodyLoads block_loads = loads; // sized for the bodies; each pass takes every sphere's load
   auto best_pass = [&](int iterations, bool final_error) {
     ForcingConfig bc;
     bc.response = 1.0; // the coupled step's (rho_f = 1)
     bc.max_iterations = iterations;
     bc.measure_final_error = final_error;
     const double inf = std::numeric_limits<double>::infinity();
-    BlockPass best{inf, inf, inf, inf, inf};
+    BlockPass best{inf, inf, inf, inf, inf, inf};
     for (int r = 0; r < repeats; ++r) { // the best of the repeats, part by part
-      const BlockPass p = block_pass(g, bodies, m, cfg.kernel, supports, groups, bc, work);
-      best = {std::min(best.pose, p.pose), std::min(best.gather, p.gather), std::min(best.forcing, p.forcing),
+      const BlockPass p = block_pass(g, bodies, cfg.kernel, supports, groups, bc, work, block_loads);
+      best = {std::min(best.pose, p.pose),       std::min(best.gather, p.gather),
+              std::min(best.forcing, p.forcing), std::min(best.load, p.load),
               std::min(best.scatter, p.scatter), std::min(best.wall, p.wall)};
     }
     return best;
@@ -229,10 +235,10 @@ std::vector<std::pair<std::string, double>> bench(const BenchmarkConfig& cfg) {
   const double per_sphere = static_cast<double>(bodies.templates[0].size());
   const double base = cfg.base_case_spheres * per_sphere;
   const double sphere_rate = markers / full.wall;
-  const double base_step = base * (1.0 / sphere_rate + t_loads / markers);
+  const double base_step = base / sphere_rate; // the loads taken in the pass, as the coupled step does
   if (cfg.log)
     *cfg.log << "ibm bench: the spheres' forcing (pose, gather, " << cfg.base_case_iterations
-             << " sweeps and the error left, scatter) " << sphere_rate
+             << " sweeps and the error left, load, scatter) " << sphere_rate
              << " markers/s; estimated base-case step of it with the body loads " << base_step << " s\n";
   const double ns = 1e9 / markers;
   return {{"threads", static_cast<double>(omp_get_max_threads())},

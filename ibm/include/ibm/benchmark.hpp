@@ -39,10 +39,11 @@ struct BenchmarkConfig {
 // base_case_iterations sweeps and the interpolation that measures the error left),
 // block_gather_ns_per_node, block_scatter_ns_per_node, block_nodes_per_sphere (support cells),
 // sphere_forcing_markers_per_s (markers over the wall time of a pass over all spheres on all
-// threads: pose, gather, forcing, scatter, and the barriers between groups of spheres whose
+// threads, each as the coupled step forces it: pose into the thread's own marker set, gather,
+// forcing, its load from those markers, scatter; and the barriers between groups of spheres whose
 // supports share no node); then base_case_markers and base_case_ib_step_s (the spheres' part of one
-// base-case IB step at that rate, with the body loads: no impeller, no u* sampling, no planning of
-// the supports). Every time is the best of `repeats`; the interpolation and the spreading are
+// base-case IB step at that rate, the body loads included: no impeller, no u* sampling, no planning
+// of the supports). Every time is the best of `repeats`; the interpolation and the spreading are
 // differences of such bests (forcings cut after them), which a noisy machine can leave near zero
 // or below: raise `repeats`. Throws std::invalid_argument naming the option out of range.
 std::vector<std::pair<std::string, double>> run_benchmark(const BenchmarkConfig& cfg);
