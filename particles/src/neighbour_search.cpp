@@ -137,11 +137,11 @@ void NeighbourSearch::build(std::span<const Eigen::Vector3d> x, std::span<const 
       const std::size_t t = std::size_t(omp_get_thread_num()), T = std::size_t(omp_get_num_threads());
 #pragma omp single
       team = int(T);
-      auto& out = thread_pairs_[t];
+      auto& out = t == 0 ? pairs_ : thread_pairs_[t]; // the first range straight into the list
       out.clear();
       pairs_from(n * t / T, n * (t + 1) / T, out);
     }
-    for (int t = 0; t < team; ++t)
+    for (int t = 1; t < team; ++t)
       pairs_.insert(pairs_.end(), thread_pairs_[std::size_t(t)].begin(), thread_pairs_[std::size_t(t)].end());
   }
 

@@ -51,7 +51,7 @@ private:
   std::vector<std::uint32_t> sorted_;
   std::vector<std::uint32_t> adj_start_; // CSR of pair ids per sphere
   std::vector<std::uint32_t> adjacency_;
-  std::vector<std::vector<NeighbourPair>> thread_pairs_; // per thread, its range's pairs (scratch)
+  std::vector<std::vector<NeighbourPair>> thread_pairs_; // per thread after the first, its range's pairs
   std::array<int, 3> n_cells_{1, 1, 1};
 };
 
