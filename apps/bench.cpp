@@ -183,7 +183,8 @@ void register_bench(CLI::App& app, Action& action) {
   cp->add_option("--steps", cpl_opt.cfg.steps, "Timed steps")->capture_default_str();
   cp->add_option("--warmup", cpl_opt.cfg.warmup, "Untimed steps first")->capture_default_str();
   cp->add_option("--threads", cpl_opt.cfg.threads, "OpenMP threads (0: default)")->capture_default_str();
-  cp->add_flag("--thread-scan", cpl_opt.cfg.thread_scan, "Also time 1 thread and report the speed-up");
+  cp->add_flag("--thread-scan", cpl_opt.cfg.thread_scan,
+               "Also time 1 thread (interleaved with the N-thread steps) and report the speed-up");
   cp->add_option("--json", cpl_opt.json, "Write the figures to this JSON file");
   cp->callback([&action] {
     action = [] {

@@ -102,6 +102,19 @@ TEST(BenchCoupled, ThreadScanReportsTheMachinesReferences) {
     ASSERT_TRUE(f.count(k)) << k;
     EXPECT_GT(f[k], 0.0) << k;
   }
+  // The two counts' steps run interleaved on one state; each count's stage times are those of its
+  // own steps: inside their wall time (a mix of the two would put the 1-thread stages into the
+  // 2-thread figures).
+  for (const std::string suffix : {"", "_t1"}) {
+    const double groups =
+        f["time_fluid_s" + suffix] + f["time_ibm_s" + suffix] + f["time_particles_s" + suffix];
+    EXPECT_GT(f["time_fluid_s" + suffix], 0.0) << suffix;
+    EXPECT_LE(groups, f["step_wall_s" + suffix] * 2.0 * (1.0 + 1e-9)) << suffix;
+    EXPECT_NEAR(f["step_over_fluid_only" + suffix],
+                f["step_wall_s" + suffix] * 2.0 / f["time_fluid_only_s" + suffix], 1e-9)
+        << suffix;
+  }
+  EXPECT_NEAR(f["speedup_step"], f["step_wall_s_t1"] / f["step_wall_s"], 1e-12);
 }
 
 TEST(BenchCoupled, RefusesCaseAndTankTogetherAndBadCounts) {

@@ -29,9 +29,14 @@ struct Timing {
 
 // Times `steps` coupled steps after `warmup` ones and as many plain fluid steps of the same lattice
 // (populations and force field as the coupled steps leave them), interleaved in blocks of a few
-// steps each, so that a shared machine's slow and fast spells fall on both alike. The plain steps
-// advance the fluid with the bodies held: the state afterwards is a benchmark's, not a simulation's.
-Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) {
+// steps each, so that a shared machine's slow and fast spells fall on both alike. With several
+// thread counts (the thread scan) each block runs at each of them in turn on the same state (a step
+// gives the same bits for any thread count), so that the spells fall on every count alike too; one
+// Timing per count, in their order. The warm-up runs at the first count. The plain steps advance the
+// fluid with the bodies held: the state afterwards is a benchmark's, not a simulation's.
+std::vector<Timing> time_steps(SystemState& state, int warmup, int steps, std::ostream* log,
+                               const std::vector<int>& thread_counts) {
+  omp_set_num_threads(thread_counts.front());
   TimeStep step = make_coupled_step(state);
   for (int k = 0; k < warmup; ++k)
     step.advance(state);
@@ -42,54 +47,78 @@ Timing time_steps(SystemState& state, int warmup, int steps, std::ostream* log) 
     for (; tuner->tuning(); ++tuning_steps)
       step.advance(state);
   TimeStep& timed = step;
-  // Timers from zero for the timed steps.
-  std::vector<double> before;
-  for (std::size_t k = 0; k < timed.timers().size(); ++k)
-    before.push_back(timed.timers().seconds(k));
-  const double f0 = timed.group_seconds("fluid"), i0 = timed.group_seconds("ibm"),
-               p0 = timed.group_seconds("particles");
   using clock = std::chrono::steady_clock;
-  double coupled_s = 0.0, fluid_s = 0.0;
-  StepReport::IbParts ib;
+  const std::size_t counts = thread_counts.size(), n_stages = timed.timers().size();
+  struct Sums {
+    double coupled_s = 0.0, fluid_s = 0.0, fluid_group = 0.0, ibm_group = 0.0, particles_group = 0.0;
+    std::vector<double> stages;
+    StepReport::IbParts ib;
+  };
+  std::vector<Sums> sums(counts);
+  for (auto& x : sums)
+    x.stages.assign(n_stages, 0.0);
   constexpr int block = 4; // even: the fluid-only steps keep the AA parity of the coupled ones
   for (int done = 0; done < steps;) {
     const int n = std::min(block, steps - done);
-    const auto t0 = clock::now();
-    for (int k = 0; k < n; ++k)
-      ib += timed.advance(state).ib_parts;
-    const auto t1 = clock::now();
-    for (int k = 0; k < n; ++k)
-      state.fluid->step();
-    const auto t2 = clock::now();
-    coupled_s += std::chrono::duration<double>(t1 - t0).count();
-    fluid_s += std::chrono::duration<double>(t2 - t1).count();
+    for (std::size_t c = 0; c < counts; ++c) {
+      omp_set_num_threads(thread_counts[c]);
+      Sums& x = sums[c];
+      // The stage timers' deltas over this count's coupled steps.
+      for (std::size_t k = 0; k < n_stages; ++k)
+        x.stages[k] -= timed.timers().seconds(k);
+      x.fluid_group -= timed.group_seconds("fluid");
+      x.ibm_group -= timed.group_seconds("ibm");
+      x.particles_group -= timed.group_seconds("particles");
+      const auto t0 = clock::now();
+      for (int k = 0; k < n; ++k)
+        x.ib += timed.advance(state).ib_parts;
+      const auto t1 = clock::now();
+      for (std::size_t k = 0; k < n_stages; ++k)
+        x.stages[k] += timed.timers().seconds(k);
+      x.fluid_group += timed.group_seconds("fluid");
+      x.ibm_group += timed.group_seconds("ibm");
+      x.particles_group += timed.group_seconds("particles");
+      for (int k = 0; k < n; ++k)
+        state.fluid->step();
+      const auto t2 = clock::now();
+      x.coupled_s += std::chrono::duration<double>(t1 - t0).count();
+      x.fluid_s += std::chrono::duration<double>(t2 - t1).count();
+    }
     done += n;
   }
-  Timing t;
-  t.step_s = coupled_s / steps;
-  t.fluid_only_s = fluid_s / steps;
-  t.fluid_s = timed.group_seconds("fluid") - f0;
-  t.ibm_s = timed.group_seconds("ibm") - i0;
-  t.particles_s = timed.group_seconds("particles") - p0;
-  t.ib = ib;
-  t.prefetch_bytes[0] = state.fluid->prefetch_bytes_chosen(0);
-  t.prefetch_bytes[1] = state.fluid->prefetch_bytes_chosen(1);
-  t.tuning_steps = tuning_steps;
-  for (std::size_t k = 0; k < timed.timers().size(); ++k)
-    t.stages.emplace_back(timed.timers().name(k), timed.timers().seconds(k) - before[k]);
-  if (log) {
-    timed.timers().print(*log);
-    *log << fmt::format("fluid only (the same lattice, {} plain steps interleaved with the coupled ones in "
-                        "blocks of {}): {:.4f} ms per step\n",
-                        steps, block, 1e3 * t.fluid_only_s);
-    const double ms = 1e3 / steps;
-    *log << fmt::format("ib_forcing by part (ms per step): other bodies {:.3f} (wall); the spheres' "
-                        "(summed over the threads) waits {:.3f}, gather {:.3f}, pose {:.3f}, sweeps {:.3f}, "
-                        "scatter {:.3f}\n",
-                        ms * ib.other_bodies, ms * ib.sphere_wait, ms * ib.sphere_gather, ms * ib.sphere_pose,
-                        ms * ib.sphere_sweeps, ms * ib.sphere_scatter);
+  omp_set_num_threads(thread_counts.front());
+  std::vector<Timing> out(counts);
+  for (std::size_t c = 0; c < counts; ++c) {
+    const Sums& x = sums[c];
+    Timing& t = out[c];
+    t.step_s = x.coupled_s / steps;
+    t.fluid_only_s = x.fluid_s / steps;
+    t.fluid_s = x.fluid_group;
+    t.ibm_s = x.ibm_group;
+    t.particles_s = x.particles_group;
+    t.ib = x.ib;
+    t.prefetch_bytes[0] = state.fluid->prefetch_bytes_chosen(0);
+    t.prefetch_bytes[1] = state.fluid->prefetch_bytes_chosen(1);
+    t.tuning_steps = tuning_steps;
+    for (std::size_t k = 0; k < n_stages; ++k)
+      t.stages.emplace_back(timed.timers().name(k), x.stages[k]);
+    if (log) {
+      *log << fmt::format("{} thread(s), the timed steps:\n", thread_counts[c]);
+      for (const auto& [name, sec] : t.stages)
+        *log << fmt::format("  {:<16} {:.4f} ms per step\n", name, 1e3 * sec / steps);
+      *log << fmt::format("fluid only (the same lattice, {} plain steps interleaved with the coupled ones in "
+                          "blocks of {}): {:.4f} ms per step\n",
+                          steps, block, 1e3 * t.fluid_only_s);
+      const double ms = 1e3 / steps;
+      *log << fmt::format(
+          "ib_forcing by part (ms per step): other bodies {:.3f} (wall); the spheres' "
+          "(summed over the threads) waits {:.3f}, gather {:.3f}, pose {:.3f}, sweeps {:.3f}, "
+          "scatter {:.3f}\n",
+          ms * t.ib.other_bodies, ms * t.ib.sphere_wait, ms * t.ib.sphere_gather, ms * t.ib.sphere_pose,
+          ms * t.ib.sphere_sweeps, ms * t.ib.sphere_scatter);
+    }
   }
-  return t;
+  return out;
 }
 
 } // namespace
@@ -163,24 +192,31 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
   if (cfg.log)
     *cfg.log << fmt::format("coupled step of {}, {} threads: {} warm-up + {} timed steps\n", name, threads,
                             cfg.warmup, cfg.steps);
-  const Timing tn = time_steps(*first, cfg.warmup, cfg.steps, cfg.log);
-  first.reset(); // one state at a time (the thread scan builds another)
+  // With the thread scan, the same steps at 1 thread interleaved with them (time_steps).
+  const bool scan = cfg.thread_scan && threads > 1;
+  if (cfg.thread_scan && !scan && cfg.log)
+    *cfg.log << "--thread-scan with 1 thread: nothing to compare (give --threads 2 or more)\n";
+  std::vector<Timing> timings;
+  {
+    struct Restore { // the thread count again, whatever happens inside
+      int n;
+      ~Restore() { omp_set_num_threads(n); }
+    } restore{threads};
+    timings = time_steps(*first, cfg.warmup, cfg.steps, cfg.log,
+                         scan ? std::vector<int>{threads, 1} : std::vector<int>{threads});
+  }
+  first.reset();
+  const Timing& tn = timings.front();
   add("", tn);
-  if (cfg.thread_scan) {
-    if (threads == 1) {
-      if (cfg.log)
-        *cfg.log << "--thread-scan with 1 thread: nothing to compare (give --threads 2 or more)\n";
-    } else {
+  if (scan) {
+    const Timing& t1 = timings.back();
+    add("_t1", t1);
+    {
       struct Restore { // the thread count again, whatever happens below
         int n;
         ~Restore() { omp_set_num_threads(n); }
       } restore{threads};
       omp_set_num_threads(1);
-      if (cfg.log)
-        *cfg.log << "the same at 1 thread:\n";
-      SystemState again = make();
-      const Timing t1 = time_steps(again, cfg.warmup, cfg.steps, cfg.log);
-      add("_t1", t1);
       // What the machine itself gives from 1 to `threads` threads, measured beside the step in the
       // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
       // speed at once) and the in-place stream of 19 arrays, the fluid step's lines.

@@ -34,8 +34,10 @@ struct CoupledBenchmarkConfig {
 // time_fluid_s / time_ibm_s / time_particles_s (stage groups) and time_fluid_only_s (the plain fluid
 // steps) over the timed steps, ibm_particles_over_fluid ((step - fluid only)/fluid only: all the
 // coupling adds, the u* sampling inside the fluid stage included), step_over_fluid_only, mlups; with
-// thread_scan the same at 1 thread (suffix _t1), speedup_step (1-thread step time over the
-// multi-thread one) and, measured in the same run, the machine's own speed-ups from 1 to `threads`:
+// thread_scan the same at 1 thread (suffix _t1; its blocks of steps interleaved with those at
+// `threads` on the same state, so that the machine's spells fall on both), speedup_step (1-thread
+// step time over the multi-thread one) and, measured in the same run, the machine's own speed-ups
+// from 1 to `threads`:
 // speedup_compute_reference (arithmetic alone, lbm::measure_compute_seconds) and
 // speedup_stream_reference (the in-place stream of 19 arrays, lbm::measure_update19).
 std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledBenchmarkConfig& cfg);
