@@ -196,46 +196,38 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
   const bool scan = cfg.thread_scan && threads > 1;
   if (cfg.thread_scan && !scan && cfg.log)
     *cfg.log << "--thread-scan with 1 thread: nothing to compare (give --threads 2 or more)\n";
-  std::vector<Timing> timings;
-  {
-    struct Restore { // the thread count again, whatever happens inside
-      int n;
-      ~Restore() { omp_set_num_threads(n); }
-    } restore{threads};
-    timings = time_steps(*first, cfg.warmup, cfg.steps, cfg.log,
-                         scan ? std::vector<int>{threads, 1} : std::vector<int>{threads});
-  }
+  struct Restore { // `threads` again on the way out, whatever happens below
+    int n;
+    ~Restore() { omp_set_num_threads(n); }
+  } restore{threads};
+  const std::vector<Timing> timings =
+      time_steps(*first, cfg.warmup, cfg.steps, cfg.log,
+                 scan ? std::vector<int>{threads, 1} : std::vector<int>{threads});
   first.reset();
   const Timing& tn = timings.front();
   add("", tn);
   if (scan) {
     const Timing& t1 = timings.back();
     add("_t1", t1);
-    {
-      struct Restore { // the thread count again, whatever happens below
-        int n;
-        ~Restore() { omp_set_num_threads(n); }
-      } restore{threads};
-      omp_set_num_threads(1);
-      // What the machine itself gives from 1 to `threads` threads, measured beside the step in the
-      // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
-      // speed at once) and the in-place stream of 19 arrays, the fluid step's lines.
-      const double c1 = lbm::measure_compute_seconds();
-      const double s1 = lbm::measure_update19(std::size_t(1) << 28, 4);
-      omp_set_num_threads(threads);
-      int team = threads;
-      const double cn = lbm::measure_compute_seconds(20'000'000, 3, &team);
-      const double sn = lbm::measure_update19(std::size_t(1) << 28, 4);
-      const double step = t1.step_s / tn.step_s, compute = team * c1 / cn, stream = sn / s1;
-      out.emplace_back("speedup_step", step);
-      out.emplace_back("speedup_compute_reference", compute);
-      out.emplace_back("speedup_stream_reference", stream);
-      if (cfg.log)
-        *cfg.log << fmt::format(
-            "speed-up from 1 to {} threads: the step {:.2f}; the machine's references "
-            "measured beside it: arithmetic alone {:.2f}, the in-place stream of 19 arrays {:.2f}\n",
-            threads, step, compute, stream);
-    }
+    omp_set_num_threads(1);
+    // What the machine itself gives from 1 to `threads` threads, measured beside the step in the
+    // same run: arithmetic alone (a shared virtual machine's cores need not all run at full
+    // speed at once) and the in-place stream of 19 arrays, the fluid step's lines.
+    const double c1 = lbm::measure_compute_seconds();
+    const double s1 = lbm::measure_update19(std::size_t(1) << 28, 4);
+    omp_set_num_threads(threads);
+    int team = threads;
+    const double cn = lbm::measure_compute_seconds(20'000'000, 3, &team);
+    const double sn = lbm::measure_update19(std::size_t(1) << 28, 4);
+    const double step = t1.step_s / tn.step_s, compute = team * c1 / cn, stream = sn / s1;
+    out.emplace_back("speedup_step", step);
+    out.emplace_back("speedup_compute_reference", compute);
+    out.emplace_back("speedup_stream_reference", stream);
+    if (cfg.log)
+      *cfg.log << fmt::format(
+          "speed-up from 1 to {} threads: the step {:.2f}; the machine's references "
+          "measured beside it: arithmetic alone {:.2f}, the in-place stream of 19 arrays {:.2f}\n",
+          threads, step, compute, stream);
   }
   return out;
 }
