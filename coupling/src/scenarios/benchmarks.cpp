@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <chrono>
 #include <fmt/format.h>
-#include <functional>
 #include <omp.h>
 #include <optional>
 
@@ -63,21 +62,20 @@ std::vector<Timing> time_steps(SystemState& state, int warmup, int steps, std::o
     for (std::size_t c = 0; c < counts; ++c) {
       omp_set_num_threads(thread_counts[c]);
       Sums& x = sums[c];
-      // The stage timers' deltas over this count's coupled steps.
-      for (std::size_t k = 0; k < n_stages; ++k)
-        x.stages[k] -= timed.timers().seconds(k);
-      x.fluid_group -= timed.group_seconds("fluid");
-      x.ibm_group -= timed.group_seconds("ibm");
-      x.particles_group -= timed.group_seconds("particles");
+      // The stage timers' deltas over this count's coupled steps: minus before, plus after.
+      auto timers = [&](double sign) {
+        for (std::size_t k = 0; k < n_stages; ++k)
+          x.stages[k] += sign * timed.timers().seconds(k);
+        x.fluid_group += sign * timed.group_seconds("fluid");
+        x.ibm_group += sign * timed.group_seconds("ibm");
+        x.particles_group += sign * timed.group_seconds("particles");
+      };
+      timers(-1.0);
       const auto t0 = clock::now();
       for (int k = 0; k < n; ++k)
         x.ib += timed.advance(state).ib_parts;
       const auto t1 = clock::now();
-      for (std::size_t k = 0; k < n_stages; ++k)
-        x.stages[k] += timed.timers().seconds(k);
-      x.fluid_group += timed.group_seconds("fluid");
-      x.ibm_group += timed.group_seconds("ibm");
-      x.particles_group += timed.group_seconds("particles");
+      timers(1.0);
       for (int k = 0; k < n; ++k)
         state.fluid->step();
       const auto t2 = clock::now();
@@ -131,8 +129,14 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
     throw InputError("--case and --tank: give one of them");
   const int threads = cfg.threads > 0 ? cfg.threads : omp_get_max_threads();
   std::vector<std::pair<std::string, double>> out;
-  // The state of the benchmarked case, built anew for each timing.
-  std::function<SystemState()> make;
+  struct Restore { // `threads` again on the way out, whatever happens below
+    int n;
+    ~Restore() { omp_set_num_threads(n); }
+  } restore{threads};
+  // The benchmarked case's state, built at the benchmark's thread count (its arrays' first touch);
+  // the thread scan times the same state at 1 thread too (time_steps).
+  omp_set_num_threads(threads);
+  std::optional<SystemState> first;
   std::string name;
   if (!cfg.tank.empty()) {
     const TankConfig tc = read_tank(cfg.tank, cfg.overrides);
@@ -140,21 +144,15 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
     if (cfg.log)
       print_tank_setup(*cfg.log, tc, g);
     name = "tank " + (tc.preset.empty() ? tc.source : tc.preset);
-    make = [tc, g, log = cfg.log]() { return make_tank_state(tc, g, log).state; };
+    first.emplace(make_tank_state(tc, g, cfg.log).state);
   } else {
-    const CaseConfig c =
-        cfg.case_file.empty()
-            ? read_case_string(detail::dense_box_case, "dense_periodic_box (built in)", cfg.overrides)
-            : read_case_file(cfg.case_file, cfg.overrides);
+    CaseConfig c = cfg.case_file.empty() ? read_case_string(detail::dense_box_case,
+                                                            "dense_periodic_box (built in)", cfg.overrides)
+                                         : read_case_file(cfg.case_file, cfg.overrides);
     name = cfg.case_file.empty() ? "dense_periodic_box" : cfg.case_file;
-    make = [c, log = cfg.log]() {
-      CaseConfig cc = c;
-      complete_case(cc, log);
-      return make_state(cc.suspension, cc.spheres);
-    };
+    complete_case(c, cfg.log);
+    first.emplace(make_state(c.suspension, c.spheres));
   }
-  omp_set_num_threads(threads);
-  std::optional<SystemState> first(make());
   const double cells = double(first->fluid->cells());
   const double spheres = double(first->spheres.size()), markers = double(first->markers.size());
   auto add = [&](const std::string& suffix, const Timing& t) {
@@ -196,14 +194,10 @@ std::vector<std::pair<std::string, double>> run_coupled_benchmark(const CoupledB
   const bool scan = cfg.thread_scan && threads > 1;
   if (cfg.thread_scan && !scan && cfg.log)
     *cfg.log << "--thread-scan with 1 thread: nothing to compare (give --threads 2 or more)\n";
-  struct Restore { // `threads` again on the way out, whatever happens below
-    int n;
-    ~Restore() { omp_set_num_threads(n); }
-  } restore{threads};
   const std::vector<Timing> timings =
       time_steps(*first, cfg.warmup, cfg.steps, cfg.log,
                  scan ? std::vector<int>{threads, 1} : std::vector<int>{threads});
-  first.reset();
+  first.reset(); // its memory back before the machine's references below allocate theirs
   const Timing& tn = timings.front();
   add("", tn);
   if (scan) {
